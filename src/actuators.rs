@@ -388,6 +388,16 @@ impl Actuators {
         &self.target_rad
     }
 
+    /// The last good (sanitised) command of `channel`: 0 when disarmed or before any good
+    /// value, or for a channel that does not exist.
+    pub fn held(&self, channel: usize) -> f64 {
+        if channel < CHANNELS {
+            self.channels.held(channel)
+        } else {
+            0.0
+        }
+    }
+
     /// What `channel` drives (Unused for a channel that does not exist).
     pub fn role(&self, channel: usize) -> ChannelRole {
         self.channels.role(channel)

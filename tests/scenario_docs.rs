@@ -251,7 +251,10 @@ fn each_table_documents_exactly_the_keys_the_parser_accepts() {
                     _ => false,
                 }
             });
-            if is_table {
+            // the simulation parameters have their own reference, docs/params.md,
+            // checked against the registry by tests/params.rs
+            let own_reference = ["params", "param_changes"].contains(&child.as_str());
+            if is_table && !own_reference {
                 assert!(
                     documented_paths.contains(child.as_str()),
                     "[{child}] has no section"

@@ -362,6 +362,21 @@ impl Dryden {
         self.uvw_mps
     }
 
+    /// The MIL-F-8785C severity the model was configured with.
+    pub fn severity(&self) -> Severity {
+        self.cfg.severity
+    }
+
+    /// Fly on at another severity: its W20 and MIL-F-8785C intensities and scale lengths
+    /// (explicit overrides dropped, the axes kept), from the present filter state.
+    pub fn set_severity(&mut self, severity: Severity) {
+        self.cfg = TurbulenceConfig {
+            severity,
+            axes: self.cfg.axes,
+            ..TurbulenceConfig::default()
+        };
+    }
+
     /// Axes choice of this model.
     pub fn axes(&self) -> TurbulenceAxes {
         self.cfg.axes

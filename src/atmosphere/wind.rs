@@ -23,7 +23,7 @@
 //! becomes NaN; the stateless shear propagates a NaN height as a NaN wind.
 
 use super::gust::{Gust, GustConfig};
-use super::turbulence::{Dryden, TurbulenceAxes, TurbulenceConfig};
+use super::turbulence::{Dryden, Severity, TurbulenceAxes, TurbulenceConfig};
 use crate::config::ValidationError;
 use crate::frames::Vec3;
 use rand::SeedableRng;
@@ -162,6 +162,13 @@ impl WindConfig {
     }
 }
 
+/// The turbulence noise generator of a run seed ([`TURBULENCE_RNG_STREAM`]).
+fn turbulence_rng(seed: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(TURBULENCE_RNG_STREAM);
+    rng
+}
+
 /// Inputs the wind model needs once per step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct WindInput {
@@ -196,6 +203,8 @@ pub struct Wind {
     turbulence: Option<Dryden>,
     gust: Option<Gust>,
     turbulence_ned: Vec3,
+    /// The run seed, for turbulence switched on later ([`Wind::set_turbulence_severity`]).
+    seed: u64,
 }
 
 impl Wind {
@@ -215,17 +224,54 @@ impl Wind {
                 slope_ned_per_m: slope,
             }
         });
-        let turbulence = cfg.turbulence.map(|t| {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            rng.set_stream(TURBULENCE_RNG_STREAM);
-            Dryden::new(&t, rng)
-        });
+        let turbulence = cfg
+            .turbulence
+            .map(|t| Dryden::new(&t, turbulence_rng(seed)));
         Wind {
             steady_ned: Vec3::from(cfg.steady_ned_mps),
             shear,
             turbulence,
             gust: cfg.gust.as_ref().map(Gust::new),
             turbulence_ned: Vec3::zeros(),
+            seed,
+        }
+    }
+
+    /// The steady wind (without shear, turbulence or gust), NED, m/s.
+    pub fn steady_ned(&self) -> Vec3 {
+        self.steady_ned
+    }
+
+    /// Replace the steady wind from the next evaluation on.
+    pub fn set_steady_ned(&mut self, steady_ned: Vec3) {
+        self.steady_ned = steady_ned;
+    }
+
+    /// The MIL-F-8785C severity of the turbulence; None without turbulence.
+    pub fn turbulence_severity(&self) -> Option<Severity> {
+        self.turbulence.as_ref().map(Dryden::severity)
+    }
+
+    /// Switch the turbulence to a MIL-F-8785C severity (its W20 and intensities; explicit
+    /// intensities, scale lengths and W20 of the configuration give way, the axes stay), or
+    /// off with None. Turbulence switched on for the first time starts from the stationary
+    /// state drawn with the run seed's turbulence stream, as at the start of a run; one
+    /// switched to another severity keeps its filter state, so its output changes scale
+    /// without a jump in its time history.
+    pub fn set_turbulence_severity(&mut self, severity: Option<Severity>) {
+        match (severity, &mut self.turbulence) {
+            (None, _) => {
+                self.turbulence = None;
+                self.turbulence_ned = Vec3::zeros();
+            }
+            (Some(s), Some(d)) => d.set_severity(s),
+            (Some(s), None) => {
+                let cfg = TurbulenceConfig {
+                    severity: s,
+                    ..TurbulenceConfig::default()
+                };
+                self.turbulence = Some(Dryden::new(&cfg, turbulence_rng(self.seed)));
+            }
         }
     }
 

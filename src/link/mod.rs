@@ -113,7 +113,7 @@ pub use transport::{Endpoints, LinkKind};
 
 use crate::config::{self, ConfigError, ValidationError};
 use crate::sim::scenario::{EnvironmentConfig, InitialCondition, ScenarioConfig};
-use crate::sim::{Scenario, World, WorldFile};
+use crate::sim::{Param, Scenario, Source, World, WorldFile};
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, ToSocketAddrs};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -237,7 +237,9 @@ impl From<std::io::Error> for RunError {
 /// Where a run's errors point: at the world file for `[initial]` and `[environment]`, at
 /// the command line for the rest (the airframe, the link's step).
 fn run_error(cfg: &RunConfig, world: Option<(&str, &str)>, e: &ValidationError) -> ConfigError {
-    let in_world_file = e.key_path.starts_with("initial") || e.key_path.starts_with("environment");
+    let in_world_file = ["initial", "environment", "params", "param_changes"]
+        .iter()
+        .any(|k| e.key_path.starts_with(k));
     if world.is_none() && e.key_path == "initial.on_ground" && e.message.contains("no [ground]") {
         return no_gear_error(cfg);
     }
@@ -276,19 +278,19 @@ pub fn scenario_for(cfg: &RunConfig, dt_s: Option<f64>) -> Result<Scenario, Conf
         None => None,
     };
     let world_ref = world_text.as_ref().map(|(f, t)| (f.as_str(), t.as_str()));
-    let (initial, mut environment) = match world_ref {
-        Some((file, text)) => {
-            let w = WorldFile::from_toml(file, text)?;
-            (w.initial, w.environment)
-        }
+    let w = match world_ref {
+        Some((file, text)) => WorldFile::from_toml(file, text)?,
         None => {
             let (lat, lon, alt) = cfg.home;
-            (
-                InitialCondition::on_ground_at(lat, lon, alt),
-                EnvironmentConfig::default(),
-            )
+            WorldFile {
+                initial: InitialCondition::on_ground_at(lat, lon, alt),
+                environment: EnvironmentConfig::default(),
+                params: Default::default(),
+                param_changes: Vec::new(),
+            }
         }
     };
+    let mut environment = w.environment;
     if let Some(seed) = cfg.seed {
         environment.seed = seed;
     }
@@ -298,10 +300,12 @@ pub fn scenario_for(cfg: &RunConfig, dt_s: Option<f64>) -> Result<Scenario, Conf
         dt_s: dt_s.unwrap_or(crate::sim::DEFAULT_DT_S),
         integrator: Default::default(),
         output_rate_hz: None,
-        initial,
+        initial: w.initial,
         environment,
         armed: false,
         controls: Vec::new(),
+        params: w.params,
+        param_changes: w.param_changes,
     };
     let file = world_ref.map_or("<command line>", |(f, _)| f);
     let locate = |e: &ValidationError| run_error(cfg, world_ref, e);
@@ -341,7 +345,18 @@ pub fn world_for(cfg: &RunConfig) -> Result<World, ConfigError> {
     if let Err(e) = sensors.check_px4_quantisation(scenario.config.dt_s) {
         return Err(run_error(cfg, None, &e));
     }
-    world_of(&scenario)
+    let mut world = world_of(&scenario)?;
+    // `--speed` is SIM_SPEEDUP; given on the command line it wins over the world file
+    if cfg.speed != Speed::default()
+        && let Err(e) = world.set_param(Param::Speedup, cfg.speed.as_param(), Source::CommandLine)
+    {
+        return Err(run_error(
+            cfg,
+            None,
+            &ValidationError::new("--speed", e.to_string()),
+        ));
+    }
+    Ok(world)
 }
 
 /// The world of a run stepping at `rate_hz` (dt = 1 / rate_hz, at most 0.1 s), as
@@ -365,7 +380,6 @@ fn plant_config(cfg: &RunConfig) -> PlantConfig {
     PlantConfig {
         px4: Px4Config {
             lockstep_timeout: cfg.lockstep_timeout,
-            speed: cfg.speed,
         },
         gcs_system_id: cfg.gcs.map(|_| gcs::system_id(cfg.instance)),
         log: cfg.log.clone(),

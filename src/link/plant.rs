@@ -16,7 +16,7 @@
 
 use super::codec::CodecCounters;
 use super::gcs::{Gcs, GcsCounters, LinkHealth};
-use super::px4::{Phase, Px4Config, Px4Counters, Px4Session};
+use super::px4::{Phase, Px4Config, Px4Counters, Px4Session, Speed};
 use crate::sim::World;
 use crate::sim::output::SessionLog;
 use mavlink::MavHeader;
@@ -279,7 +279,7 @@ impl Plant {
                     let (channels, armed) = g.manual_channels(now);
                     self.world.step(&channels, armed);
                     self.free_run_steps += 1;
-                    let period = self.cfg.px4.speed.freewheel_period(self.world.dt_s());
+                    let period = Speed::of(&self.world).freewheel_period(self.world.dt_s());
                     self.free_run_next += period;
                     if self.free_run_next + Duration::from_millis(50) < now {
                         self.free_run_next = now;

@@ -286,6 +286,24 @@ impl Gps {
         }
     }
 
+    /// Horizontal position noise, 1 sigma per axis, m.
+    pub fn horizontal_noise_sigma_m(&self) -> f64 {
+        self.sigma_pos.x
+    }
+
+    /// Replace the horizontal position noise, 1 sigma per axis, m (negative or NaN reads 0);
+    /// the reported horizontal accuracy follows.
+    pub fn set_horizontal_noise_sigma_m(&mut self, sigma_m: f64) {
+        let s = if sigma_m > 0.0 && sigma_m.is_finite() {
+            sigma_m
+        } else {
+            0.0
+        };
+        self.sigma_pos.x = s;
+        self.sigma_pos.y = s;
+        self.eph_m = s.hypot(self.sigma_drift.x);
+    }
+
     /// Horizontal and vertical accuracy reported with a fix, m.
     pub fn accuracy_m(&self) -> (f64, f64) {
         (self.eph_m, self.epv_m)

@@ -97,6 +97,7 @@
 
 pub mod airspeed;
 pub mod baro;
+pub mod faults;
 pub mod gps;
 pub mod imu;
 pub mod mag;
@@ -104,6 +105,7 @@ pub mod noise;
 
 pub use airspeed::{Airspeed, AirspeedConfig, AirspeedReading};
 pub use baro::{Baro, BaroConfig, BaroReading, pressure_altitude_m};
+pub use faults::SensorFaults;
 pub use gps::{Gps, GpsConfig, GpsOutage, GpsReading};
 pub use imu::{AccelConfig, GyroConfig, Imu, ImuConfig, ImuReading};
 pub use mag::{Mag, MagConfig, MagReading, wmm_field_ned_gauss};
@@ -286,6 +288,8 @@ pub struct Sensors {
     airspeed: Option<Airspeed>,
     gps: Gps,
     last: SensorReadings,
+    faults: SensorFaults,
+    fault_state: faults::FaultState,
 }
 
 impl Sensors {
@@ -308,6 +312,8 @@ impl Sensors {
                 airspeed: cfg.airspeed.as_ref().map(|_| Sample::default()),
                 gps: Sample::default(),
             },
+            faults: SensorFaults::default(),
+            fault_state: faults::FaultState::default(),
         })
     }
 
@@ -326,6 +332,21 @@ impl Sensors {
         &self.gps
     }
 
+    /// The GPS model, to change its noise ([`Gps::set_horizontal_noise_sigma_m`]).
+    pub fn gps_mut(&mut self) -> &mut Gps {
+        &mut self.gps
+    }
+
+    /// The faults in force ([`faults`]).
+    pub fn faults(&self) -> &SensorFaults {
+        &self.faults
+    }
+
+    /// Put faults in force from the next step on (a drift goes on from its offset so far).
+    pub fn set_faults(&mut self, faults: SensorFaults) {
+        self.faults = faults;
+    }
+
     /// Advance every sensor by one physics step at the true state `s`. Deterministic; no
     /// allocation.
     pub fn step(&mut self, s: &TrueState) -> SensorReadings {
@@ -342,6 +363,14 @@ impl Sensors {
             update(out, a.sample(s, dt));
         }
         update(&mut r.gps, self.gps.step(s, dt));
+        if self.faults != SensorFaults::default() || self.fault_state.baro_offset_m != 0.0 {
+            self.faults.apply(&mut self.fault_state, r, dt);
+        } else {
+            self.fault_state.trapped_diff_pressure_hpa = None;
+            if let Some(a) = r.airspeed.filter(|a| a.updated) {
+                self.fault_state.last_diff_pressure_hpa = a.value.diff_pressure_hpa;
+            }
+        }
         *r
     }
 }

@@ -6,6 +6,7 @@ pub mod linearize;
 pub mod machine;
 pub mod modes;
 pub mod output;
+pub mod params;
 pub mod scenario;
 pub mod schedule;
 pub mod solve;
@@ -14,5 +15,6 @@ pub mod world;
 
 pub use crate::dynamics::DEFAULT_DT_S;
 pub use fly::{FlightSummary, fly};
+pub use params::{Param, ParamChange, ParamError, Source};
 pub use scenario::{Scenario, WorldFile};
 pub use world::{CHANNELS, ChannelCommands, Environment, Stop, World};

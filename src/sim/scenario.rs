@@ -1,6 +1,7 @@
 //! Scenario files: an airframe, an initial condition, an environment, a control schedule,
 //! and how long and how finely to fly. `sixdof fly SCENARIO.toml --out FILE.csv` runs one.
 
+use super::params::{self, Param, ParamChangeConfig, ParamSchedule, Source};
 use super::schedule::{ControlEntry, Shape};
 use super::world::{CHANNELS, ChannelCommands, Environment, World};
 use crate::airframe::Vehicle;
@@ -11,6 +12,7 @@ use crate::earth::{Earth, EarthConfig, Geodetic};
 use crate::frames::{Vec3, quat_from_euler};
 use crate::sensors::Sensors;
 use serde::Deserialize;
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The scenario file as written.
@@ -39,6 +41,12 @@ pub struct ScenarioConfig {
     /// Channel commands over time.
     #[serde(default)]
     pub controls: Vec<ControlEntry>,
+    /// Simulation parameters at the start ([`crate::sim::params`]), `NAME = value`.
+    #[serde(default)]
+    pub params: BTreeMap<String, f64>,
+    /// Parameter changes at simulation times.
+    #[serde(default)]
+    pub param_changes: Vec<ParamChangeConfig>,
 }
 
 fn yes() -> bool {
@@ -120,6 +128,12 @@ pub struct WorldFile {
     pub initial: InitialCondition,
     #[serde(default)]
     pub environment: EnvironmentConfig,
+    /// As a scenario file's `[params]`.
+    #[serde(default)]
+    pub params: BTreeMap<String, f64>,
+    /// As a scenario file's `[[param_changes]]`.
+    #[serde(default)]
+    pub param_changes: Vec<ParamChangeConfig>,
 }
 
 impl WorldFile {
@@ -158,6 +172,10 @@ pub struct Scenario {
     pub vehicle: Vehicle,
     /// The sensors at rest, built and validated at load.
     pub sensors: Sensors,
+    /// `[params]`, checked against the registry and the vehicle.
+    pub params: Vec<(Param, f64)>,
+    /// `[[param_changes]]`, checked and in time order.
+    pub param_schedule: ParamSchedule,
     /// Where the scenario came from (for messages).
     pub file: String,
 }
@@ -226,11 +244,17 @@ impl Scenario {
             )
             .map_err(|e| locate(&ValidationError::new("initial.on_ground", e.message)))?;
         }
+        let engines = vehicle.propulsors.len();
+        let params = params::validate_params(&cfg.params, engines).map_err(|e| locate(&e))?;
+        let param_schedule =
+            params::validate_schedule(&cfg.param_changes, engines).map_err(|e| locate(&e))?;
         Ok(Scenario {
             config: cfg,
             schedule,
             vehicle,
             sensors,
+            params,
+            param_schedule,
             file: file.to_string(),
         })
     }
@@ -266,7 +290,9 @@ impl Scenario {
         let ned_from_e = earth.ned_from_e(&position_e);
         let attitude = ned_from_e.inverse() * attitude_ned; // body -> E
         let wind = Wind::new(&c.environment.wind, c.environment.seed);
-        let velocity_b = match (ic.velocity_body_mps, ic.airspeed_mps) {
+        // the start's velocity over the ground, from its airspeed in the wind at the start
+        let velocity_in = |wind: &Wind| match (ic.velocity_body_mps, ic.airspeed_mps) {
+            _ if rest.is_some() => Vec3::zeros(),
             (Some(v), _) => Vec3::from(v),
             (None, Some(tas)) => {
                 let (a, b) = (ic.alpha_deg.to_radians(), ic.beta_deg.to_radians());
@@ -277,11 +303,7 @@ impl Scenario {
             }
             (None, None) => Vec3::zeros(),
         };
-        let velocity_b = if rest.is_some() {
-            Vec3::zeros()
-        } else {
-            velocity_b
-        };
+        let velocity_b = velocity_in(&wind);
         let rates =
             Vec3::new(ic.rates_dps[0], ic.rates_dps[1], ic.rates_dps[2]).map(f64::to_radians);
         let rates = if rest.is_some() { Vec3::zeros() } else { rates };
@@ -308,6 +330,23 @@ impl Scenario {
             c.dt_s,
             self.sensors.clone(),
         );
+        for &(p, v) in &self.params {
+            // checked at load against the same registry and vehicle
+            if let Err(e) = world.set_param(p, v, Source::File) {
+                tracing::error!("{}: [params] {e}", self.file);
+            }
+        }
+        if self
+            .params
+            .iter()
+            .any(|(p, _)| matches!(p, Param::WindSpd | Param::WindDir))
+        {
+            // the start's airspeed is relative to the wind the parameters set
+            let mut x = *world.state();
+            x.velocity_b = velocity_in(&world.environment().wind);
+            world.set_initial_state(x);
+        }
+        world.set_param_schedule(self.param_schedule.clone());
         // start with the servos and motors where the schedule puts them at t = 0, so a
         // trimmed scenario starts trimmed rather than with spinning-up motors
         world.settle_effectors(&self.commands_at(0.0), c.armed);

@@ -54,6 +54,7 @@ use std::cell::OnceCell;
 pub use crate::channels::{CHANNELS, ChannelCommands};
 
 mod contact;
+mod faults;
 mod outputs;
 
 use outputs::{AuxEffectors, Flow};
@@ -177,6 +178,8 @@ pub struct World {
     hold_at_start: bool,
     /// Held now: unaccelerated motion until the outputs arm.
     held: bool,
+    /// Simulation parameters and the faults they put in force.
+    faults: faults::Faults,
 }
 
 impl World {
@@ -243,6 +246,7 @@ impl World {
             launch: LaunchState::Standby,
             hold_at_start: false,
             held: false,
+            faults: faults::Faults::default(),
         };
         w.ground_reach_m = w.vehicle.ground.as_ref().map_or(0.0, |g| {
             g.contacts
@@ -367,6 +371,7 @@ impl World {
             None => GroundState::default(),
         };
         self.readings = SensorReadings::default();
+        self.reapply_faults();
         self.refresh();
         self.sample_sensors();
     }
@@ -375,6 +380,7 @@ impl World {
     pub fn step(&mut self, channels: &ChannelCommands, armed: bool) {
         let t = self.time_s();
         let dt = self.dt_s;
+        self.apply_param_schedule(t);
         if self.stop.is_some() {
             // frozen: time goes on, the vehicle stays where it stopped
             self.steps += 1;
@@ -391,6 +397,8 @@ impl World {
             tracing::info!(t_s = t, "outputs armed: the held start is released");
         }
 
+        let mut scratch = [0.0; CHANNELS];
+        let channels = self.faults.stick(channels, &mut scratch);
         self.actuators.command(channels, armed, t);
         self.actuators.advance(dt);
         if let Some(l) = &self.vehicle.launcher {
@@ -679,8 +687,19 @@ impl World {
             density_kgpm3: air.density_kgpm3,
             altitude_m: alt,
         };
-        for (p, s) in self.vehicle.propulsors.iter().zip(fx.propulsors) {
-            wrench += p.wrench(s, &prop_input).wrench;
+        for (i, (p, s)) in self
+            .vehicle
+            .propulsors
+            .iter()
+            .zip(fx.propulsors)
+            .enumerate()
+        {
+            let w = p.wrench(s, &prop_input).wrench;
+            let k = self.faults.propulsor_factor(i);
+            wrench += Wrench {
+                force_b: w.force_b * k,
+                moment_b: w.moment_b * k,
+            };
         }
 
         wrench += match fx.ground_wrench {

@@ -43,7 +43,7 @@
 
 use crate::channels::RANGE_TOLERANCE;
 use crate::frames::quat_wxyz;
-use crate::sim::{CHANNELS, ChannelCommands, World};
+use crate::sim::{CHANNELS, ChannelCommands, Param, World};
 use crate::units;
 use mavlink::dialects::common::{
     COMMAND_LONG_DATA, HIL_ACTUATOR_CONTROLS_DATA, HIL_GPS_DATA, HIL_SENSOR_DATA,
@@ -100,6 +100,22 @@ impl std::fmt::Display for Speed {
 }
 
 impl Speed {
+    /// The speed a world's `SIM_SPEEDUP` asks for: a factor, or `max` for 0.
+    pub fn of(world: &World) -> Speed {
+        match world.param(Param::Speedup) {
+            k if k > 0.0 && k.is_finite() => Speed::Factor(k),
+            _ => Speed::Max,
+        }
+    }
+
+    /// The value of `SIM_SPEEDUP` for this speed (0 for `max`).
+    pub fn as_param(self) -> f64 {
+        match self {
+            Speed::Factor(k) => k,
+            Speed::Max => 0.0,
+        }
+    }
+
     /// Wall time per step of `dt_s` while freewheeling.
     pub fn freewheel_period(self, dt_s: f64) -> Duration {
         match self {
@@ -117,18 +133,17 @@ impl Speed {
     }
 }
 
-/// Settings of the PX4 link.
+/// Settings of the PX4 link. Its pace is the world's `SIM_SPEEDUP` ([`Speed::of`]), so a
+/// ground station can change it during a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Px4Config {
     pub lockstep_timeout: Duration,
-    pub speed: Speed,
 }
 
 impl Default for Px4Config {
     fn default() -> Self {
         Px4Config {
             lockstep_timeout: DEFAULT_LOCKSTEP_TIMEOUT,
-            speed: Speed::default(),
         }
     }
 }
@@ -314,7 +329,7 @@ impl Px4Session {
                 }
                 self.counters.freewheel_steps += 1;
                 self.step(world, out);
-                self.advance_pacing(now, self.cfg.speed.freewheel_period(self.dt_s));
+                self.advance_pacing(now, Speed::of(world).freewheel_period(self.dt_s));
                 true
             }
             Phase::Lockstep => {
@@ -347,7 +362,7 @@ impl Px4Session {
                 }
                 self.step(world, out);
                 self.awaiting_since = Some(now);
-                if let Some(p) = self.cfg.speed.lockstep_period(self.dt_s) {
+                if let Some(p) = Speed::of(world).lockstep_period(self.dt_s) {
                     self.advance_pacing(now, p);
                 } else {
                     self.next_step_at = now;
@@ -437,7 +452,7 @@ impl Px4Session {
                 );
                 self.phase = Phase::Lockstep;
                 self.pending = true;
-                if self.cfg.speed.lockstep_period(self.dt_s).is_none() {
+                if Speed::of(world).lockstep_period(self.dt_s).is_none() {
                     self.next_step_at = self.next_step_at.min(now);
                 }
             }

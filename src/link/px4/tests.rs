@@ -1,6 +1,7 @@
 //! The lockstep state machine driven with fake wall time (no sockets, no clock).
 use super::*;
 use crate::link::{RunConfig, world_for};
+use crate::sim::Source;
 
 const DT_US: u64 = 4000;
 const HDR: MavHeader = MavHeader {
@@ -14,12 +15,11 @@ fn ms(x: u64) -> Duration {
 }
 
 fn setup(speed: Speed) -> (World, Px4Session) {
-    let world = world_for(&RunConfig::default()).expect("quadx at home");
-    let cfg = Px4Config {
-        speed,
-        ..Px4Config::default()
-    };
-    let s = Px4Session::new(cfg, &world, Duration::ZERO);
+    let mut world = world_for(&RunConfig::default()).expect("quadx at home");
+    world
+        .set_param(Param::Speedup, speed.as_param(), Source::CommandLine)
+        .expect("a valid speed");
+    let s = Px4Session::new(Px4Config::default(), &world, Duration::ZERO);
     (world, s)
 }
 
