@@ -102,6 +102,7 @@
 pub mod ardupilot;
 pub mod codec;
 pub mod gcs;
+pub mod params;
 pub mod plant;
 pub mod px4;
 pub mod transport;

@@ -16,6 +16,7 @@
 
 use super::codec::CodecCounters;
 use super::gcs::{Gcs, GcsCounters, LinkHealth};
+use super::params::{self, ParamCounters};
 use super::px4::{Phase, Px4Config, Px4Counters, Px4Session, Speed};
 use crate::sim::World;
 use crate::sim::output::SessionLog;
@@ -83,6 +84,8 @@ pub struct LinkStats {
     pub px4: Px4Counters,
     pub px4_codec: CodecCounters,
     pub gcs: GcsCounters,
+    /// The parameter protocol on the GCS link.
+    pub params: ParamCounters,
     pub gcs_codec: CodecCounters,
     /// Steps taken without an autopilot (GCS free-run).
     pub free_run_steps: u64,
@@ -104,6 +107,7 @@ pub struct Plant {
     session: Option<Px4Session>,
     px4_totals: Px4Counters,
     gcs: Option<Gcs>,
+    params: ParamCounters,
     free_run_next: Duration,
     free_run_steps: u64,
     log: Option<SessionLog>,
@@ -142,6 +146,7 @@ impl Plant {
             session: None,
             px4_totals: Px4Counters::default(),
             gcs,
+            params: ParamCounters::default(),
             free_run_next: now,
             free_run_steps: 0,
             log,
@@ -239,7 +244,10 @@ impl Plant {
     ) {
         let px4 = self.session.is_some();
         if let Some(g) = &mut self.gcs {
-            g.on_message(now, header, message, px4, &mut out.gcs);
+            let id = g.system_id();
+            if !params::on_message(&mut self.world, id, message, &mut self.params, &mut out.gcs) {
+                g.on_message(now, header, message, px4, &mut out.gcs);
+            }
         }
     }
 
@@ -347,6 +355,7 @@ impl Plant {
             px4,
             px4_codec: self.px4_codec,
             gcs: self.gcs.as_ref().map(|g| g.counters).unwrap_or_default(),
+            params: self.params,
             gcs_codec: self.gcs_codec,
             free_run_steps: self.free_run_steps,
             total_steps: self.total_steps,
@@ -367,8 +376,18 @@ impl Plant {
             None => "waiting for PX4",
         };
         let bad_controls = s.px4.non_finite_controls + s.px4.out_of_range_controls;
+        let last_param = match self.world.param_changes().last() {
+            Some(c) => format!(
+                " | last param {}={} at {:.2} s ({})",
+                c.param.name(),
+                c.value,
+                c.t_s,
+                c.source
+            ),
+            None => String::new(),
+        };
         format!(
-            "sixdof: t {:.2} s | {:.2}x real time | {who}{}{} | steps {} | lockstep timeouts {} stale {} | drops px4 {} gcs {} | bad controls {} | NaN out {}",
+            "sixdof: t {:.2} s | {:.2}x real time | {who}{}{} | steps {} | lockstep timeouts {} stale {} | drops px4 {} gcs {} | bad controls {} | NaN out {}{last_param}",
             s.sim_time_s,
             s.real_time_factor,
             if s.armed { ", ARMED" } else { "" },
