@@ -46,8 +46,8 @@ pub fn m_to_mm(m: f64) -> i32 {
     (m * MM_PER_M).round() as i32
 }
 
-/// Metres to centimetres (u16), e.g. HIL_GPS.eph/epv (PX4 reads them as cm, see
-/// research notes px4-hil-protocol.md section 5). Negative values give 0.
+/// Metres to centimetres (u16), e.g. HIL_GPS.eph/epv (PX4 reads them as cm:
+/// docs/px4-hil.md, HIL_GPS). Negative values give 0.
 pub fn m_to_cm_u16(m: f64) -> u16 {
     (m * CM_PER_M).round() as u16
 }

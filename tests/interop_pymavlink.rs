@@ -6,7 +6,8 @@
 //! own CRC and length checks, checks the fields (time_usec +4000 us per HIL_SENSOR,
 //! complete fields_updated groups, no NaN, accel at rest ~ (0, 0, -9.8) m/s^2, GPS fix and
 //! accuracy, unit quaternion, gyro = true body rates) and flies quadx to 5 m with its hover
-//! script (reference: shared/notes/px4-hil-protocol.md, sections 1-4 and 8).
+//! script (reference: docs/px4-hil.md, Transport, Start-up, Lockstep, HIL_SENSOR and
+//! HIL_ACTUATOR_CONTROLS).
 //!
 //! Python: the interpreter in `SIXDOF_PYTHON` (default `python3`) with
 //! tools/requirements.txt installed (.ci/run makes that venv). Without it the tests print

@@ -1,7 +1,7 @@
 //! The PX4 link over real loopback sockets: this test plays PX4's `simulator_mavlink`
-//! (research notes px4-hil-protocol.md, the contract read from PX4's SimulatorMavlink.cpp
-//! and checked against a live PX4 SITL build) against a plant started in-process with
-//! `sixdof::link::spawn`, plus one run of the `sixdof run` binary.
+//! (the contract of docs/px4-hil.md, read from PX4's `SimulatorMavlink.cpp`) against a
+//! plant started in-process with `sixdof::link::spawn`, plus one run of the `sixdof run`
+//! binary.
 //!
 //! Every test uses its own `--instance` (40 + k), hence its own ports, so they run in
 //! parallel.

@@ -3,15 +3,17 @@
 
 It is written with pymavlink, a MAVLink implementation independent of the Rust `mavlink`
 crate the plant uses, so every frame the plant sends is decoded and CRC-checked by a second,
-unrelated codec. Contract followed (shared/notes/px4-hil-protocol.md, sections 1-3 and 8):
+unrelated codec. Contract followed (docs/px4-hil.md: Transport, Start-up, Lockstep and
+HIL_ACTUATOR_CONTROLS):
 
 * PX4 is the TCP *client* of 127.0.0.1:4560+N and retries until the plant listens.
 * Right after connecting it sends one COMMAND_LONG MAV_CMD_SET_MESSAGE_INTERVAL (511) with
   param1 = 115 (HIL_STATE_QUATERNION), param2 = 5000 us, then one HEARTBEAT (type 0,
   autopilot 12 = PX4, base_mode 0), all MAVLink 2 from sysid 1+N, compid 1.
-* PX4 boots for 13-21 sensor steps before its first HIL_ACTUATOR_CONTROLS, so the plant must
-  stream HIL_SENSOR without waiting ("freewheel"). This stand-in stays silent for
-  --boot-steps HIL_SENSORs to check that.
+* PX4 boots for a number of sensor steps before its first HIL_ACTUATOR_CONTROLS (13-21 with
+  PX4 main of 2026, docs/px4-hil.md, Lockstep), so the plant must stream HIL_SENSOR without
+  waiting ("freewheel"). This stand-in stays silent for --boot-steps HIL_SENSORs to check
+  that.
 * After that: exactly one HIL_ACTUATOR_CONTROLS per HIL_SENSOR (id 0), time_usec = the
   sensor's, flags = 1 (lockstep), mode = 1 disarmed (all controls 0) or 129 armed.
 
@@ -26,8 +28,8 @@ ground-truth body rates; the plant does not run ahead of the lockstep.
 The quadx hover script: alt -> climb-rate P loop, climb-rate PI -> thrust with a hover
 feed-forward (--hover-throttle, ~0.73), attitude PD on the HIL_STATE_QUATERNION attitude and
 the HIL_SENSOR gyro, mixed for PX4's quad-X order (controls[0..3] = motor 1 front-right CCW,
-motor 2 rear-left CCW, motor 3 front-left CW, motor 4 rear-right CW;
-shared/notes/px4-hil-protocol.md section 8, airframe 10016_none_iris).
+motor 2 rear-left CCW, motor 3 front-left CW, motor 4 rear-right CW: the CA_ROTORn_* of
+PX4's airframe 10016_none_iris, docs/px4-hil.md, Airframes).
 
 Exit codes: 0 all checks passed, 1 a check failed, 2 bad arguments or no connection,
 4 pymavlink is not installed.

@@ -9,7 +9,7 @@ by you; nothing of PX4 lives in this repository), this script
    10016_none_iris (quad) or 1030_gazebo-classic_plane (plane) via PX4_SYS_AUTOSTART, and
    only PX4's documented SITL parameters through PX4_PARAM_<NAME> (see PARAMS below),
 3. listens on PX4's ground-station link (PX4 sends to 127.0.0.1:14550 from 18570+N;
-   shared/notes/px4-hil-protocol.md section 9) with pymavlink, sends a GCS heartbeat at 1 Hz,
+   docs/px4-hil.md, Ground-station link) with pymavlink, sends a GCS heartbeat at 1 Hz,
 4. waits for "Ready for takeoff", uploads a mission (MISSION_COUNT / MISSION_ITEM_INT),
    arms and flies:
    * quad: MAV_CMD_NAV_TAKEOFF to 10 m, hold 30 s (altitude +-0.5 m, horizontal +-1 m, from
@@ -46,7 +46,7 @@ except ImportError as exc:  # pragma: no cover
           file=sys.stderr)
     sys.exit(4)
 
-# Airframe id and the sixdof airframe it flies against (notes section 9).
+# Airframe id and the sixdof airframe it flies against (docs/px4-hil.md, Airframes).
 VEHICLES = {"quad": (10016, "quadx"), "plane": (1030, "plane")}
 
 # Only PX4's documented SITL parameters, set through rcS's PX4_PARAM_<NAME> hook
@@ -55,8 +55,9 @@ PARAMS = {
     # No RC in SITL: stick input disabled, so no "manual control lost" failsafe
     # (commander_params.yaml COM_RC_IN_MODE 4). The script is the GCS (heartbeat at 1 Hz).
     "COM_RC_IN_MODE": "4",
-    # Data-link loss: warn only; the plane airframe sets 2 (RTL) and refuses to arm without
-    # a GCS (notes section 12). The script sends heartbeats, so this is belt and braces.
+    # Data-link loss: warn only; the plane airframe sets 2 (RTL), and then PX4 refuses to
+    # arm without a GCS ("No connection to the GCS"; docs/px4-hil.md, Airframes). The script
+    # sends heartbeats, so this is belt and braces.
     "NAV_DLL_ACT": "0",
 }
 # Per vehicle. Plane: the mission ends in RETURN_TO_LAUNCH, not a landing pattern, which the

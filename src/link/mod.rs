@@ -71,13 +71,14 @@
 //! dropped, bad controls. Logs use `tracing` (`RUST_LOG=sixdof=debug` for more). Ctrl-C
 //! stops the plant. Exit codes: 0 stopped, 1 a socket failed, 2 bad input.
 //!
-//! Starting PX4 against it (research notes `px4-hil-protocol.md` section 9):
+//! Starting PX4 against it (docs/px4-hil.md, Starting PX4 against sixdof):
 //! `cd PX4-Autopilot/build/px4_sitl_default/rootfs && PX4_SYS_AUTOSTART=10016 ../bin/px4 -d`
 //! (10016 = `none_iris`: a quad for an external simulator).
 //!
 //! Starting ArduPilot against it (`sixdof run --link ardupilot-json [--airframe plane]`;
-//! research notes `rust-crates.md` section 3.5): `sim_vehicle.py -v ArduCopter -f quad
-//! --model JSON:127.0.0.1` (or `-v ArduPlane -f plane`), with ArduPilot's home the plant's
+//! docs/ardupilot-json.md, Starting ArduPilot against sixdof): `sim_vehicle.py -v
+//! ArduCopter -f X --model JSON:127.0.0.1` (quadx is an X frame; or `-v ArduPlane -f
+//! plane`), with ArduPilot's home the plant's
 //! (`--custom-location LAT,LON,ALT,HDG` or `-O`), since the plant reports positions from its
 //! own home. The airframe needs an `[ardupilot]` channel map (quadx and plane have one). The
 //! status line then shows frames, repeats, restarts, bad packets and rate mismatches.

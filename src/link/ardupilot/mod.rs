@@ -8,7 +8,7 @@
 //! newer streaming `AP_JSON_FieldParser`), `libraries/SITL/examples/JSON/readme.md`,
 //! `libraries/SITL/examples/JSON/pybullet/robot.py` (the reference back end),
 //! `libraries/SITL/SIM_Aircraft.cpp` (`filtered_servo_angle`, `filtered_servo_range`),
-//! research notes `rust-crates.md` section 3.
+//! `libraries/AP_HAL_SITL/SITL_cmdline.cpp` (ports); summarised in docs/ardupilot-json.md.
 //!
 //! # Transport
 //!

@@ -2,7 +2,8 @@
 //! (no sockets, no clock: the caller passes the wall time `now` as a [`Duration`] since an
 //! epoch of its choice), so that it can be driven in unit tests with fake time.
 //!
-//! The contract (research notes `px4-hil-protocol.md`, from PX4's `SimulatorMavlink.cpp`):
+//! The contract (docs/px4-hil.md, Start-up and Lockstep; PX4's
+//! `src/modules/simulation/simulator_mavlink/SimulatorMavlink.cpp`):
 //!
 //! 1. **Freewheel.** From the moment PX4 connects, the plant steps the world and sends
 //!    `HIL_SENSOR` (id 0) at the nominal rate (one step per `dt` of wall time, or per
