@@ -121,16 +121,18 @@ fn quadx_rests_on_its_skids_for_a_minute_at_idle() {
 }
 
 /// The Ultra Stick cruises a minute from its near trim: within 5 m of its altitude (measured
-/// 0.14 m; its modes are all stable, UMN's linearisation and the research notes agree).
+/// 0.14 m; its modes are all stable: `sixdof trim plane --altitude 1000`, and UMN's own
+/// linearisation, docs/airframe-data.md).
 #[test]
 fn plane_cruises_a_minute_from_its_trim() {
     flies_a_minute("plane", "airframe_plane_cruise.toml", 5.0);
 }
 
 /// The Aerosonde flies a minute from its near trim without diverging numerically, but it is
-/// spirally unstable (the 2019 set's spiral pole +0.089 1/s, time to double 8 s; research
-/// notes sec. 3.3): the 1e-4 rounding of the written trim grows to a 35 deg bank and a 15 m
-/// loss of height by 60 s. Bound: 100 m and 20 % of airspeed, a spiral, not a dive.
+/// spirally unstable (the 2019 set's spiral pole +0.093 1/s at 1000 m, time to double
+/// 7.4 s; `sixdof trim aerosonde --altitude 1000`): the 1e-4 rounding of the written trim
+/// grows to a 35 deg bank and a 15 m loss of height by 60 s. Bound: 100 m and 20 % of
+/// airspeed, a spiral, not a dive.
 #[test]
 fn aerosonde_flies_a_minute_from_its_trim_into_its_slow_spiral() {
     let (_, _, roll) = flies_a_minute("aerosonde", "airframe_aerosonde_cruise.toml", 100.0);
@@ -138,14 +140,15 @@ fn aerosonde_flies_a_minute_from_its_trim_into_its_slow_spiral() {
 }
 
 /// The business jet cruises a minute from its near trim: within 5 m of its altitude
-/// (measured 0.02 m; its spiral mode is slow, tau ~ 100 s in the research notes).
+/// (measured 0.02 m; its spiral mode is slow: +0.007 1/s, time to double about 100 s,
+/// `sixdof trim bizjet --altitude 1000 --airspeed 98.5`).
 #[test]
 fn bizjet_cruises_a_minute_from_its_trim() {
     flies_a_minute("bizjet", "airframe_bizjet_cruise.toml", 5.0);
 }
 
 /// The Cessna cruises a minute from its near trim: within 5 m of its altitude (measured
-/// 0.09 m; all modes stable in the research notes' linearisation).
+/// 0.09 m; all its modes are stable: `sixdof trim cessna172 --altitude 1000`).
 #[test]
 fn cessna172_cruises_a_minute_from_its_trim() {
     flies_a_minute("cessna172", "airframe_cessna172_cruise.toml", 5.0);
@@ -387,12 +390,12 @@ fn quadx_hover_command(world: &World) -> f64 {
 }
 
 /// With all four motors at the hover command computed from the constants (0.7267 at the
-/// scenario's 508 m: the research notes' 0.706-0.707 for 1.55 kg is Gazebo's, which has no
-/// density, and is ours at sea level; 1 / sqrt(sigma) = 1.0248 at 508 m), the vertical
-/// acceleration is zero to 1e-9 m/s^2 (the thrust balances the weight exactly; what is left
-/// is rounding). The scenario's written commands are the trim's (to their 6 decimals), whose
-/// mean is that command to 1e-4 (front and rear differ by 0.4 % to balance the CG's 0.48 mm
-/// offset from the rotors' centre).
+/// scenario's 508 m: Gazebo's motor model, which has no density, gives 0.7067 for 1.55 kg,
+/// which is ours at sea level, docs/airframe-data.md, quadx; 1 / sqrt(sigma) = 1.0248 at
+/// 508 m), the vertical acceleration is zero to 1e-9 m/s^2 (the thrust balances the weight
+/// exactly; what is left is rounding). The scenario's written commands are the trim's (to
+/// their 6 decimals), whose mean is that command to 1e-4 (front and rear differ by 0.4 % to
+/// balance the CG's 0.48 mm offset from the rotors' centre).
 #[test]
 fn quadx_hovers_at_the_command_its_rotor_constants_give() {
     let scenario = common::scenario("airframe_quadx_hover.toml");

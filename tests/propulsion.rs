@@ -695,8 +695,9 @@ fn power_curve_proportional_to_speed_is_a_constant_torque() {
 }
 
 /// The shipped Ultra Stick (airframes/plane.toml) at UMN's linearisation point (17 m/s,
-/// 100 m: US-1976 density 1.2133 kg/m^3, throttle 0.569; ValidatedDynamics.txt, research
-/// notes sec. 2.4): its shaft time constant, measured as in the spin-up test, is UMN's
+/// 100 m: US-1976 density 1.2133 kg/m^3, throttle 0.569; UASLab/OpenFlight
+/// Simulation/Config/UltraStick25e/ValidatedDynamics.txt @354a7938, docs/airframe-data.md,
+/// plane): its shaft time constant, measured as in the spin-up test, is UMN's
 /// engine-speed pole -6.18 1/s (tau 0.162 s) within 10 % (UMN's pole comes from its 2017
 /// model; measured 0.17 s).
 #[test]
