@@ -56,7 +56,7 @@ fn run(act: &mut Actuators, cmd: &[f64; CHANNELS], dt: f64, steps: usize) -> Vec
 }
 
 /// A step from 0 to +1 (30 deg) with rate_limit_dps = 120 and no lag is a ramp: the slope
-/// measured between 10 % and 90 % of the step equals 120 deg/s. Brief: within 1 %; the
+/// measured between 10 % and 90 % of the step equals 120 deg/s. Bound: within 1 %; the
 /// ramp adds exactly R dt per step, so the slope is 120 deg/s to rounding and 1e-6 of it
 /// is asserted too; it arrives at 30 deg after 0.25 s and stays.
 #[test]
@@ -77,7 +77,7 @@ fn measured_rate_limit_equals_the_configured_one() {
 
 /// A step to 20 deg with time_constant_s = 0.05 and no rate limit: the time at which the
 /// deflection passes 1 - 1/e of the step (linear interpolation between 1 ms samples) is the
-/// configured 0.05 s. Brief: within 2 %. The discretisation is exact at the samples, so the
+/// configured 0.05 s. Bound: within 2 %. The discretisation is exact at the samples, so the
 /// only error is the interpolation of a curve sampled at tau/50 (~1e-4 relative): 1e-3 is
 /// asserted too.
 #[test]
@@ -316,8 +316,8 @@ fn disarmed_means_motors_stopped_and_surfaces_centred() {
 }
 
 /// A stream of garbage (NaN, inf, huge, tiny, in range) never yields a non-finite or
-/// out-of-limit deflection or motor command: the acceptance criterion "NaN/inf never
-/// reaches the physics".
+/// out-of-limit deflection or motor command: NaN/inf never reaches the physics (the
+/// sanitiser of src/channels.rs and the limits of src/actuators.rs).
 #[test]
 fn garbage_commands_never_reach_the_physics() {
     let mut act = pair("{ elevator = 1.0 }", "{ aileron = 1.0 }");

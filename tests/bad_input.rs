@@ -1,7 +1,7 @@
 //! Bad airframe files: every error names file, line, column and key, says what was expected,
-//! and nothing panics. Specification: the project issue ("Every error names file, line,
-//! column and key and says what was expected; exit code 2; never a panic") and the module
-//! documentation of `sixdof::config` and `sixdof::mass`.
+//! and nothing panics. Specification: the contract of `sixdof::config` (every error names
+//! file, line, column and key and says what was expected; exit code 2; never a panic) and
+//! the module documentation of `sixdof::config` and `sixdof::mass`.
 //!
 //! Texts are built from one valid fixture by single, asserted replacements, so each test
 //! changes exactly one thing. Files loaded by path live in `tests/data/bad/`.

@@ -228,7 +228,7 @@ fn rest_for_60_s(sim: &mut Sim) -> (f64, f64, Vec3) {
     )
 }
 
-/// The acceptance limits for 60 s at rest: position drift < 1 mm, attitude drift
+/// At rest for 60 s nothing may creep or ring: position drift < 1 mm, attitude drift
 /// < 0.01 deg, no oscillation above accelerometer noise (0.001 m/s^2 here, a tenth of a
 /// good MEMS accelerometer's noise at 250 Hz). Started at the rest pose, the body is in
 /// equilibrium to rounding, so the measured figures are ~1e-12 of these limits.

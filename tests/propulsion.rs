@@ -90,7 +90,7 @@ fn rotor_thrust_is_kf_w_squared_at_steady_state() {
 }
 
 /// Step 100 -> 1100 rad/s: after time_constant_up_s (12.5 ms) the speed has covered
-/// 1 - 1/e = 63.21 % of the step. The brief asks 1 %; the discretisation is exact, so the
+/// 1 - 1/e = 63.21 % of the step. Bound: 1 %; the discretisation is exact, so the
 /// 100 steps of 0.125 ms match 1 - exp(-1) to rounding, and 1e-9 is asserted as well.
 #[test]
 fn rotor_spin_up_reaches_63_percent_after_the_up_time_constant() {

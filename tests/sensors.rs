@@ -478,8 +478,8 @@ fn at_rest_magnetometer_reads_wmm2025_at_home() {
 
 #[test]
 fn at_rest_gps_mean_is_within_1_m_of_home() {
-    // Tolerance 1 m (the acceptance bound for the GPS at rest). Drift sigma 0.3 m h / 0.4 m v with tau = 60 s: the 60-s mean
-    // keeps most of it (sd about 0.26 m / 0.35 m per axis), so 1 m is about 3 sigma.
+    // Tolerance 1 m. Drift sigma 0.3 m h / 0.4 m v with tau = 60 s: the 60-s mean keeps most
+    // of it (sd about 0.26 m / 0.35 m per axis), so 1 m is about 3 sigma.
     let cfg = SensorsConfig::default();
     let r = run(&cfg, 5, 60.0, level_at_rest);
     let fixes: Vec<Vec3> = r

@@ -35,7 +35,7 @@ fn vertical_acceleration(w: &World) -> f64 {
 }
 
 /// quadx at the hover command `sixdof trim` finds: the vertical acceleration stays within
-/// 0.05 m/s^2 of zero for 10 s (the acceptance bound; measured ~1e-9, round-off).
+/// 0.05 m/s^2 of zero for 10 s (the test's bound; measured ~1e-9, round-off).
 #[test]
 fn quadx_holds_its_height_at_the_trimmed_hover_command() {
     let (mut w, t) = trimmed("quadx", None, 100.0);
@@ -273,9 +273,9 @@ fn scenario(text: &str) -> Scenario {
 }
 
 /// 60 s at rest on the ground at home, disarmed: position drift < 1 mm, attitude drift
-/// < 0.01 deg (the acceptance bounds), and the true specific force steady to 0.001 m/s^2,
-/// a tenth of the IMU's per-sample noise (0.01 m/s^2: 6.37e-4 m/s^2/sqrt(Hz) at 250 Hz),
-/// so no gear oscillation can show.
+/// < 0.01 deg (the bounds of the rest tests in tests/ground.rs), and the true specific force
+/// steady to 0.001 m/s^2, a tenth of the IMU's per-sample noise (0.01 m/s^2:
+/// 6.37e-4 m/s^2/sqrt(Hz) at 250 Hz), so no gear oscillation can show.
 #[test]
 fn quadx_and_plane_rest_on_the_ground_for_a_minute_without_drift() {
     for airframe in ["quadx", "plane"] {

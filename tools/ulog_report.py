@@ -18,8 +18,9 @@ Reads the .ulg that PX4's logger wrote (pyulog) and reports:
   vertical position error (m). Only the armed part of the log is scored (the estimate
   before alignment is not meant to be right).
 
-Pass criteria (the real-PX4 acceptance bounds): attitude error RMS < 1 deg, horizontal position error
-RMS < 1 m, no unhealthy accel/gyro/baro/mag sample while armed, no EKF filter fault.
+Pass criteria (what a flight against real PX4 must show): attitude error RMS < 1 deg,
+horizontal position error RMS < 1 m, no unhealthy accel/gyro/baro/mag sample while armed,
+no EKF filter fault.
 
 Usage: ulog_report.py LOG.ulg [--json out.json]. Exit 0 pass, 1 fail, 4 pyulog missing.
 """

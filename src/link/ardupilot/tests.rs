@@ -139,7 +139,8 @@ fn frame_counts_classify_as_first_next_repeat_and_restart() {
 
 #[test]
 fn the_reply_bytes_are_exactly_the_documented_format() {
-    // the brief's example from ArduPilot's readme, with the required fields only
+    // the example frame of ArduPilot's libraries/SITL/examples/JSON/readme.md, with the
+    // required fields only
     let v = ReplyValues {
         timestamp_s: 1.234,
         gyro_b_radps: [0.0; 3],
