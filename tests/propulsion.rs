@@ -90,7 +90,7 @@ fn rotor_thrust_is_kf_w_squared_at_steady_state() {
 }
 
 /// Step 100 -> 1100 rad/s: after time_constant_up_s (12.5 ms) the speed has covered
-/// 1 - 1/e = 63.21 % of the step. The brief asks 1 %; the discretisation is exact, so the
+/// 1 - 1/e = 63.21 % of the step. Bound: 1 %; the discretisation is exact, so the
 /// 100 steps of 0.125 ms match 1 - exp(-1) to rounding, and 1e-9 is asserted as well.
 #[test]
 fn rotor_spin_up_reaches_63_percent_after_the_up_time_constant() {
@@ -695,8 +695,9 @@ fn power_curve_proportional_to_speed_is_a_constant_torque() {
 }
 
 /// The shipped Ultra Stick (airframes/plane.toml) at UMN's linearisation point (17 m/s,
-/// 100 m: US-1976 density 1.2133 kg/m^3, throttle 0.569; ValidatedDynamics.txt, research
-/// notes sec. 2.4): its shaft time constant, measured as in the spin-up test, is UMN's
+/// 100 m: US-1976 density 1.2133 kg/m^3, throttle 0.569; UASLab/OpenFlight
+/// Simulation/Config/UltraStick25e/ValidatedDynamics.txt @354a7938, docs/airframe-data.md,
+/// plane): its shaft time constant, measured as in the spin-up test, is UMN's
 /// engine-speed pole -6.18 1/s (tau 0.162 s) within 10 % (UMN's pole comes from its 2017
 /// model; measured 0.17 s).
 #[test]
