@@ -11,6 +11,9 @@ use std::path::{Path, PathBuf};
 
 /// Column names, in order. `alt_ellipsoid_m` is the height above the WGS-84 ellipsoid
 /// (MAVLink's `alt_ellipsoid`); no geoid is modelled, so there is no mean-sea-level column.
+/// `param_changes` counts the simulation-parameter changes applied so far
+/// ([`World::param_changes`]): it steps at each one, whose name, value and time the
+/// status line and the log (tracing) give.
 pub const COLUMNS: &[&str] = &[
     "t_s",
     "lat_geod_deg",
@@ -57,6 +60,7 @@ pub const COLUMNS: &[&str] = &[
     "wind_north_mps",
     "wind_east_mps",
     "wind_down_mps",
+    "param_changes",
 ];
 
 /// The columns after [`COLUMNS`] that depend on the vehicle, in order: each control
@@ -139,6 +143,7 @@ impl<W: Write> CsvLog<W> {
             a.wind_ned_mps.x,
             a.wind_ned_mps.y,
             a.wind_ned_mps.z,
+            world.param_changes().len() as f64,
         ];
         for (i, v) in values.iter().enumerate() {
             if i > 0 {

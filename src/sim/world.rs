@@ -420,14 +420,7 @@ impl World {
         if let Some(g) = &self.vehicle.ground {
             self.ground_cmd = g.commands(channels);
         }
-        self.env.wind.update(&WindInput {
-            t_s: t,
-            dt_s: dt,
-            alt_agl_m: self.env.earth.altitude(&self.state.position_e)
-                - self.env.earth.home().alt_m,
-            airspeed_mps: self.flow.tas_mps,
-            heading_rad: self.flow.heading_rad,
-        });
+        self.update_wind(t);
         let alpha_before = self.flow.alpha_rad;
 
         let effectors = Effectors {
@@ -547,6 +540,8 @@ impl World {
     /// constant), the applied forces replaced by the one that holds it.
     fn step_held(&mut self) {
         let t = self.time_s();
+        // the air goes on moving past the held vehicle
+        self.update_wind(t);
         let x0 = self.state.to_vector();
         let mut integrator = self.integrator.clone();
         let x1 = integrator.step(t, &x0, self.dt_s, |_, x| {
@@ -559,6 +554,19 @@ impl World {
         }
         self.refresh();
         self.sample_sensors();
+    }
+
+    /// Advance the wind model over the step starting at `t` (turbulence and gusts are then
+    /// held over it).
+    fn update_wind(&mut self, t: f64) {
+        self.env.wind.update(&WindInput {
+            t_s: t,
+            dt_s: self.dt_s,
+            alt_agl_m: self.env.earth.altitude(&self.state.position_e)
+                - self.env.earth.home().alt_m,
+            airspeed_mps: self.flow.tas_mps,
+            heading_rad: self.flow.heading_rad,
+        });
     }
 
     /// The state derivative of held motion: the free kinematics with zero body
