@@ -9,16 +9,15 @@
 mod common;
 
 use common::KillOnDrop;
+use common::px4::{FakePx4, actuators, ground_truth_request, last_ground_truth};
 use mavlink::dialects::common::{
-    COMMAND_LONG_DATA, HIL_ACTUATOR_CONTROLS_DATA, HIL_SENSOR_DATA, HIL_STATE_QUATERNION_DATA,
-    HilActuatorControlsFlags, MANUAL_CONTROL_DATA, MavCmd, MavMessage, MavModeFlag, MavResult,
+    COMMAND_LONG_DATA, HIL_SENSOR_DATA, MANUAL_CONTROL_DATA, MavCmd, MavMessage, MavResult,
 };
 use sixdof::link::codec::{self, CodecCounters, Encoder, StreamDecoder};
 use sixdof::link::{self, LinkKind, PlantHandle, RunConfig, Speed};
 use sixdof::propulsion::PropulsionInput;
 use sixdof::sensors::{pressure_altitude_m, wmm_field_ned_gauss};
 use std::collections::VecDeque;
-use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream, UdpSocket};
 use std::time::{Duration, Instant};
 
@@ -41,100 +40,6 @@ fn config(instance: u16) -> RunConfig {
 
 fn start(cfg: RunConfig) -> PlantHandle {
     link::spawn(cfg).expect("the plant starts")
-}
-
-/// A client that speaks MAVLink 2 over TCP, as PX4 does.
-struct FakePx4 {
-    stream: TcpStream,
-    decoder: StreamDecoder,
-    inbox: VecDeque<MavMessage>,
-    encoder: Encoder,
-}
-
-impl FakePx4 {
-    fn connect(addr: SocketAddr) -> FakePx4 {
-        let stream = TcpStream::connect(addr).expect("connect to the plant");
-        stream.set_nodelay(true).unwrap();
-        FakePx4 {
-            stream,
-            decoder: StreamDecoder::new(),
-            inbox: VecDeque::new(),
-            encoder: Encoder::new(1, 1),
-        }
-    }
-
-    /// The next message, or None after `timeout` without one.
-    fn recv(&mut self, timeout: Duration) -> Option<MavMessage> {
-        let deadline = Instant::now() + timeout;
-        let mut buf = [0u8; 4096];
-        while self.inbox.is_empty() {
-            let left = deadline.saturating_duration_since(Instant::now());
-            if left.is_zero() {
-                return None;
-            }
-            self.stream.set_read_timeout(Some(left)).unwrap();
-            match self.stream.read(&mut buf) {
-                Ok(0) => return None,
-                Ok(n) => {
-                    let inbox = &mut self.inbox;
-                    self.decoder.push(&buf[..n], |_, m| inbox.push_back(m));
-                }
-                Err(_) => return None,
-            }
-        }
-        self.inbox.pop_front()
-    }
-
-    /// The next HIL_SENSOR (other messages go to `others`).
-    fn sensor(&mut self, others: &mut Vec<MavMessage>) -> HIL_SENSOR_DATA {
-        loop {
-            match self.recv(Duration::from_secs(5)) {
-                Some(MavMessage::HIL_SENSOR(d)) => return d,
-                Some(m) => others.push(m),
-                None => panic!("no HIL_SENSOR within 5 s"),
-            }
-        }
-    }
-
-    fn send(&mut self, m: &MavMessage) {
-        let mut out = Vec::new();
-        self.encoder.encode(m, &mut out);
-        self.stream.write_all(&out).unwrap();
-    }
-}
-
-fn actuators(time_usec: u64, motors: f32, armed: bool) -> MavMessage {
-    let mut controls = [0.0f32; 16];
-    controls[..4].fill(motors);
-    let mut mode = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED;
-    if armed {
-        mode |= MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED;
-    }
-    MavMessage::HIL_ACTUATOR_CONTROLS(HIL_ACTUATOR_CONTROLS_DATA {
-        time_usec,
-        flags: HilActuatorControlsFlags::HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP,
-        controls,
-        mode,
-    })
-}
-
-/// What PX4 sends first: SET_MESSAGE_INTERVAL for HIL_STATE_QUATERNION at 200 Hz.
-fn ground_truth_request() -> MavMessage {
-    MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-        command: MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
-        param1: 115.0,
-        param2: 5000.0,
-        target_system: 0,
-        target_component: 0,
-        ..COMMAND_LONG_DATA::DEFAULT
-    })
-}
-
-fn last_ground_truth(msgs: &[MavMessage]) -> Option<HIL_STATE_QUATERNION_DATA> {
-    msgs.iter().rev().find_map(|m| match m {
-        MavMessage::HIL_STATE_QUATERNION(d) => Some(d.clone()),
-        _ => None,
-    })
 }
 
 /// The quadx motor command at which the four rotors' steady thrust equals the weight at

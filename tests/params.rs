@@ -36,11 +36,11 @@ fn the_reference_table_is_the_registry() {
 
 /// A sphere held at 100 m/s, 100 m above the ground: the Dryden model then runs at a
 /// constant height and airspeed, as the MIL-F-8785C intensities are defined.
-fn held_sphere(dt_s: f64) -> World {
+fn held_sphere(dt_s: f64, seed: u64) -> World {
     let mut w = scenario(&format!(
         "airframe = \"sphere\"\nduration_s = 1.0\ndt_s = {dt_s}\n\
          [initial]\nlat_deg = 47.4\nlon_deg = 8.5\nalt_m = 588.0\nhome_alt_m = 488.0\n\
-         velocity_body_mps = [100.0, 0.0, 0.0]\n[environment]\nseed = 7\n"
+         velocity_body_mps = [100.0, 0.0, 0.0]\n[environment]\nseed = {seed}\n"
     ))
     .world();
     w.hold_until_armed();
@@ -64,7 +64,8 @@ fn turbulence_rms_per_axis_is_the_dryden_intensity_of_the_severity() {
         (2.0, Severity::Moderate),
         (3.0, Severity::Severe),
     ] {
-        let mut w = held_sphere(dt);
+        // a seed of its own for each severity: three independent realisations
+        let mut w = held_sphere(dt, level as u64);
         w.set_param(Param::WindTurb, level, Source::Live).unwrap();
         assert_eq!(w.param(Param::WindTurb), level);
         let mut sum_sq = [0.0f64; 3];
@@ -79,6 +80,11 @@ fn turbulence_rms_per_axis_is_the_dryden_intensity_of_the_severity() {
         for i in 0..3 {
             let rms = (sum_sq[i] / steps as f64).sqrt();
             let err = rms / expected[i] - 1.0;
+            eprintln!(
+                "{severity:?} axis {i}: RMS {rms:.4} m/s, sigma {:.4} m/s ({:+.1} %)",
+                expected[i],
+                100.0 * err
+            );
             assert!(
                 err.abs() < 0.10,
                 "{severity:?} axis {i}: RMS {rms:.4} m/s vs sigma {:.4} m/s ({:+.1} %)",
@@ -92,7 +98,7 @@ fn turbulence_rms_per_axis_is_the_dryden_intensity_of_the_severity() {
 /// SIM_WIND_TURB 0 switches the turbulence off: the wind is the steady wind again.
 #[test]
 fn turbulence_level_zero_is_still_air_again() {
-    let mut w = held_sphere(0.01);
+    let mut w = held_sphere(0.01, 7);
     w.set_param(Param::WindTurb, 3.0, Source::Live).unwrap();
     w.step(&[0.0; 16], false);
     assert!(w.environment().wind.turbulence_ned().norm() > 0.0);

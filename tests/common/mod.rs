@@ -2,6 +2,8 @@
 //! propulsor snippets.
 #![allow(dead_code)]
 
+pub mod px4;
+
 use sixdof::propulsion::{Propulsor, PropulsorConfig, build_propulsors};
 use sixdof::sim::Scenario;
 use std::io::Write;
