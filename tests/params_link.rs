@@ -196,7 +196,7 @@ fn wind_set_live_gives_the_wind_triangle_and_shows_in_the_log() {
     .unwrap();
     let mut px4 = FakePx4::connect(plant.endpoints.px4_local);
     px4.send(&ground_truth_request());
-    let mut run = |px4: &mut FakePx4, n: usize| {
+    let run = |px4: &mut FakePx4, n: usize| {
         let mut others = Vec::new();
         let mut dp = Vec::new();
         for _ in 0..n {
