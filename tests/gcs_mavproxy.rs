@@ -10,7 +10,7 @@
 //! Python: `SIXDOF_PYTHON` (default `python3`) with tools/requirements.txt installed (MAVProxy
 //! included). Without it the test prints `SKIP:` and passes, unless `CI` is set.
 //!
-//! Instance 33 (TCP 4593, GCS system id 233) is used by no other test. Instances above 54
+//! Instances 33 and 34 (TCP 4593, 4594; GCS system ids 233, 234) are used by no other test. Instances above 54
 //! would give the plant system id 255, which is MAVProxy's own; the check rejects that.
 
 mod common;
@@ -37,13 +37,14 @@ fn free_udp_port() -> u16 {
 }
 
 /// MAVProxy sees a quadrotor at the home we gave, level and still, with all five telemetry
-/// messages at their rates, and can arm and disarm it. Tolerances (in the script's
+/// messages at their rates, can arm and disarm it, and fetch, set and refuse its simulation
+/// parameters (`param fetch`, `param set`). Tolerances (in the script's
 /// defaults): position within 5 m and altitude within 5 m of home (the vehicle rests on its
 /// skids, its CG 3.6 cm above the home point; 5 m would catch a degE7/deg or mm/m slip),
 /// tilt under 10 deg (it stands level), rates at least 80 % of half the nominal ones over a
 /// 4 s window (slack for the first and last periods and MAVProxy's start-up).
 #[test]
-fn mavproxy_sees_the_vehicle_attitude_and_position_and_can_arm_it() {
+fn mavproxy_sees_the_vehicle_attitude_and_position_arms_it_and_sets_its_parameters() {
     let Some(python) = python_with_mavproxy() else {
         return;
     };
@@ -83,6 +84,8 @@ fn mavproxy_sees_the_vehicle_attitude_and_position_and_can_arm_it() {
             "--mav-type",
             "2",
             "--arm",
+            "--params",
+            &sixdof::sim::params::PARAMS.len().to_string(),
             "--watch",
             "4",
             "--timeout",
@@ -114,4 +117,38 @@ fn mavproxy_sees_the_vehicle_attitude_and_position_and_can_arm_it() {
         text.contains("Detected vehicle 233:1"),
         "MAVProxy detected the plant as system 233 (200 + instance 33):\n{text}"
     );
+}
+
+/// pymavlink against the plant's parameters (tools/check_params.py): list (count, every
+/// index once), read by name and by index, set and read back, refuse an out-of-range value
+/// (STATUSTEXT, the value in force sent back) and an unknown name (STATUSTEXT).
+#[test]
+fn pymavlink_lists_reads_sets_and_is_refused_parameters() {
+    let Some(python) = python_with("pymavlink.dialects.v20.common", "pymavlink") else {
+        return;
+    };
+    let port = free_udp_port();
+    let plant = Command::new(env!("CARGO_BIN_EXE_sixdof"))
+        .args(["run", "--airframe", "quadx", "--instance", "34", "--quiet"])
+        .args(["--gcs", &format!("udp:127.0.0.1:{port}")])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start sixdof run");
+    let _plant = KillOnDrop {
+        child: plant,
+        name: "sixdof run",
+    };
+    let out = Command::new(&python)
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tools/check_params.py"))
+        .args(["--port", &port.to_string(), "--timeout", "20"])
+        .args(["--count", &sixdof::sim::params::PARAMS.len().to_string()])
+        .stdin(Stdio::null())
+        .output()
+        .expect("run check_params.py");
+    let text = String::from_utf8_lossy(&out.stdout);
+    eprintln!("{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "{text}");
+    assert!(text.contains("check_params: RESULT PASS"), "{text}");
 }

@@ -18,7 +18,11 @@ link handling, vehicle detection and message bookkeeping (`mpstate.status.msgs`,
   is where the plant was told to start (--home, within --pos-tol-m), GLOBAL_POSITION_INT.alt
   agrees with VFR_HUD.alt and relative_alt is near 0 for a vehicle on the ground (--at-rest);
 * with --arm: MAVProxy's `arm throttle` (COMMAND_LONG 400) is acknowledged ACCEPTED and the
-  HEARTBEAT then shows SAFETY_ARMED to MAVProxy; `disarm` brings it back.
+  HEARTBEAT then shows SAFETY_ARMED to MAVProxy; `disarm` brings it back;
+* with --params N: MAVProxy's `param fetch` gets all N simulation parameters (PARAM_VALUE
+  with param_count N, every index once), `param set SIM_WIND_SPD 8` is echoed with 8 and
+  shows in MAVProxy's parameter table, and `param set SIM_WIND_TURB 9` (out of range) is
+  refused: a STATUSTEXT naming it, and the value stays 0.
 
 It writes its verdict as JSON to a file; the outer process prints it and exits 0 (pass),
 1 (a check failed), 2 (MAVProxy could not run or gave no verdict in time), 4 (MAVProxy or
@@ -75,6 +79,11 @@ if HAVE_MAVPROXY:
             self.acks = []
             self.armed_seen = False
             self.disarmed_after = False
+            self.params = {}
+            self.param_count = None
+            self.param_indices = set()
+            self.statustexts = []
+            self.params_result = {}
             self.done = False
 
         # every message MAVProxy passes to its modules (only from the primary vehicle)
@@ -96,6 +105,13 @@ if HAVE_MAVPROXY:
                     self.non_finite += 1
             elif t == "COMMAND_ACK":
                 self.acks.append((m.command, m.result))
+            elif t == "PARAM_VALUE":
+                name = m.param_id if isinstance(m.param_id, str) else m.param_id.decode()
+                self.params[name.rstrip("\x00")] = m.param_value
+                self.param_count = m.param_count
+                self.param_indices.add(m.param_index)
+            elif t == "STATUSTEXT":
+                self.statustexts.append(m.text)
             elif t == "HEARTBEAT" and self.phase in ("arming", "disarming"):
                 armed = bool(m.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
                 if self.phase == "arming" and armed and self.master.motors_armed():
@@ -121,14 +137,46 @@ if HAVE_MAVPROXY:
                     self.phase, self.phase_t = "arming", now
                     self.mpstate.functions.process_stdin("arm throttle")
                 else:
-                    return self.finish()
+                    return self.start_params(now)
             elif self.phase == "arming":
                 if self.armed_seen or now - self.phase_t > 5.0:
                     self.phase, self.phase_t = "disarming", now
                     self.mpstate.functions.process_stdin("disarm")
             elif self.phase == "disarming":
                 if self.disarmed_after or now - self.phase_t > 5.0:
+                    return self.start_params(now)
+            elif self.phase == "param_fetch":
+                want = self.cfg.get("params")
+                if len(self.param_indices) >= want or now - self.phase_t > 10.0:
+                    self.params_result["fetched"] = len(self.param_indices)
+                    self.phase, self.phase_t = "param_set", now
+                    self.mpstate.functions.process_stdin("param set SIM_WIND_SPD 8")
+            elif self.phase == "param_set":
+                if self.params.get("SIM_WIND_SPD") == 8.0 or now - self.phase_t > 5.0:
+                    self.params_result["set_echo"] = self.params.get("SIM_WIND_SPD")
+                    self.params_result["set_table"] = self.mavproxy_param("SIM_WIND_SPD")
+                    self.phase, self.phase_t = "param_refuse", now
+                    self.mpstate.functions.process_stdin("param set SIM_WIND_TURB 9")
+            elif self.phase == "param_refuse":
+                said = [t for t in self.statustexts if "SIM_WIND_TURB" in t]
+                if said or now - self.phase_t > 5.0:
+                    self.params_result["refusal"] = said
+                    self.params_result["refused_value"] = self.params.get("SIM_WIND_TURB")
                     return self.finish()
+
+        def start_params(self, now):
+            if not self.cfg.get("params"):
+                return self.finish()
+            self.phase, self.phase_t = "param_fetch", now
+            self.mpstate.functions.process_stdin("param fetch")
+
+        def mavproxy_param(self, name):
+            """The value in MAVProxy's own parameter table (None if it has none)."""
+            table = getattr(self.mpstate, "mav_param", None)
+            try:
+                return table.get(name) if table is not None else None
+            except Exception:  # the table's type differs between MAVProxy releases
+                return None
 
         def evaluate(self):
             cfg = self.cfg
@@ -242,6 +290,22 @@ if HAVE_MAVPROXY:
                     err.append("MAVProxy never saw the vehicle armed after `arm throttle`")
                 if not self.disarmed_after:
                     err.append("MAVProxy did not see the vehicle disarmed after `disarm`")
+            want = cfg.get("params")
+            if want:
+                pr = self.params_result
+                res["params"] = dict(pr, param_count=self.param_count)
+                if self.param_count != want:
+                    err.append(f"PARAM_VALUE param_count {self.param_count}, expected {want}")
+                if self.param_indices != set(range(want)):
+                    err.append(f"param fetch got indices {sorted(self.param_indices)}, expected 0..{want - 1}")
+                if pr.get("set_echo") != 8.0:
+                    err.append(f"param set SIM_WIND_SPD 8: echoed {pr.get('set_echo')}")
+                if pr.get("set_table") not in (None, 8.0):
+                    err.append(f"MAVProxy's table has SIM_WIND_SPD = {pr.get('set_table')}")
+                if not pr.get("refusal"):
+                    err.append("param set SIM_WIND_TURB 9: no STATUSTEXT refusal")
+                if pr.get("refused_value") != 0.0:
+                    err.append(f"SIM_WIND_TURB is {pr.get('refused_value')} after the refused set")
             res["errors"] = err
             res["pass"] = not err
             return res
@@ -292,6 +356,8 @@ def main(argv=None):
     p.add_argument("--not-at-rest", dest="at_rest", action="store_false",
                    help="the vehicle may be moving (skip the relative_alt/groundspeed checks)")
     p.add_argument("--arm", action="store_true", help="also arm and disarm through MAVProxy")
+    p.add_argument("--params", type=int, default=0, metavar="N",
+                   help="also fetch, set and refuse the plant's N simulation parameters")
     p.add_argument("--watch", type=float, default=4.0, help="seconds of telemetry to watch")
     p.add_argument("--timeout", type=float, default=40.0, help="wall seconds for the whole check")
     p.add_argument("--verbose", action="store_true", help="print MAVProxy's output")
@@ -324,6 +390,7 @@ def main(argv=None):
         "mav_type": args.mav_type,
         "at_rest": args.at_rest,
         "arm": args.arm,
+        "params": args.params,
         "watch_s": args.watch,
         "timeout_s": args.timeout - 5.0,
     }
@@ -366,7 +433,7 @@ def main(argv=None):
     print(f"check_gcs_mavproxy: MAVProxy ran {wall:.1f} s; vehicles {res.get('vehicles')}, "
           f"target system {res.get('target_system')}")
     for key in ("heartbeat", "mavproxy_vehicle_type", "mavproxy_flightmode", "rates_hz", "attitude_deg",
-                "position", "vfr_hud", "arm_acks", "armed_seen", "disarmed_after", "messages"):
+                "position", "vfr_hud", "arm_acks", "armed_seen", "disarmed_after", "params", "messages"):
         if key in res:
             print(f"check_gcs_mavproxy: {key}: {res[key]}")
     for e in res.get("errors", []):
