@@ -324,6 +324,29 @@ impl Param {
         PARAMS.iter().find(|s| s.name == name).map(|s| s.param)
     }
 
+    /// Whether the parameter acts on the synthesized sensors only (GPS, barometer,
+    /// magnetometer, IMU): what a link that sends the true state cannot carry.
+    pub fn acts_on_sensors_only(self) -> bool {
+        use Param::*;
+        matches!(
+            self,
+            GpsDisable
+                | GpsNoise
+                | BaroDisable
+                | BaroDrift
+                | MagDisable
+                | MagOfsX
+                | MagOfsY
+                | MagOfsZ
+                | AccBiasX
+                | AccBiasY
+                | AccBiasZ
+                | GyrBiasX
+                | GyrBiasY
+                | GyrBiasZ
+        )
+    }
+
     /// The parameter at a registry index.
     pub fn from_index(index: usize) -> Option<Param> {
         PARAMS.get(index).map(|s| s.param)

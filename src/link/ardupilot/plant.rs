@@ -12,7 +12,7 @@ use crate::config::ConfigError;
 use crate::link::plant::LinkStats;
 use crate::link::{RunConfig, RunError};
 use crate::sim::output::SessionLog;
-use crate::sim::{CHANNELS, ChannelCommands, World};
+use crate::sim::{CHANNELS, ChannelCommands, Param, World};
 use std::net::SocketAddr;
 use std::time::Duration;
 
@@ -127,6 +127,34 @@ pub struct ArduPilotPlant {
     status_mark: (Duration, u64),
     real_time_factor: f64,
     last_warning: Option<Duration>,
+    /// The pitot airspeed of the last reply before a blockage (`SIM_ARSPD_FAIL`), m/s.
+    last_airspeed_mps: f64,
+    /// The airspeed a blocked pitot is frozen at, m/s.
+    trapped_airspeed_mps: Option<f64>,
+}
+
+/// Say once, at start-up, which of the file's parameters this link cannot carry: ArduPilot
+/// is sent the true state and simulates its sensors itself, so the sensor faults are
+/// ArduPilot's own parameters to set (docs/params.md).
+fn warn_sensor_parameters(world: &World) {
+    let mut names: Vec<&str> = world
+        .param_changes()
+        .iter()
+        .map(|c| c.param)
+        .chain(world.param_schedule().entries().iter().map(|e| e.1))
+        .filter(|p| p.acts_on_sensors_only())
+        .map(|p| p.name())
+        .collect();
+    names.sort_unstable();
+    names.dedup();
+    if !names.is_empty() {
+        tracing::warn!(
+            "{} act on the sensors the plant synthesizes for PX4 and have no effect on the ArduPilot JSON link, \
+             which sends the true state: set ArduPilot's own parameters of the same names instead \
+             (wind, turbulence, engine, servo and airspeed faults do apply)",
+            names.join(", ")
+        );
+    }
 }
 
 fn missing_map(cfg: &RunConfig) -> RunError {
@@ -185,8 +213,11 @@ impl ArduPilotPlant {
             status_mark: (now, 0),
             real_time_factor: 0.0,
             last_warning: None,
+            last_airspeed_mps: 0.0,
+            trapped_airspeed_mps: None,
         };
         plant.set_log_rate();
+        warn_sensor_parameters(&plant.world);
         Ok(plant)
     }
 
@@ -295,6 +326,7 @@ impl ArduPilotPlant {
     /// A new ArduPilot session: its first frame, or the first after a restart.
     fn start_session(&mut self, packet: &ServoPacket, restart: bool) {
         self.sessions += 1;
+        self.trapped_airspeed_mps = None;
         if restart {
             self.counters.restarts += 1;
             tracing::warn!(
@@ -361,7 +393,18 @@ impl ArduPilotPlant {
         self.counters.frames += 1;
         self.total_steps += 1;
         self.log_rows += SessionLog::log_step(&mut self.log, &self.world, self.log_every);
-        let values = ReplyValues::from_world(&self.world, &self.fields);
+        let mut values = ReplyValues::from_world(&self.world, &self.fields);
+        if let Some(v) = values.airspeed_mps {
+            if self.world.param(Param::ArspdFail) != 0.0 {
+                let trapped = *self
+                    .trapped_airspeed_mps
+                    .get_or_insert(self.last_airspeed_mps);
+                values.airspeed_mps = Some(trapped);
+            } else {
+                self.trapped_airspeed_mps = None;
+                self.last_airspeed_mps = v;
+            }
+        }
         self.counters.non_finite_outputs += write_reply(&values, &mut self.reply) as u64;
         self.has_reply = true;
         &self.reply

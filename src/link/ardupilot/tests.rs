@@ -535,6 +535,47 @@ fn the_plane_reply_carries_the_pitot_airspeed() {
     assert!((0.0..1e-6).contains(&v), "airspeed {v}");
 }
 
+/// SIM_ARSPD_FAIL on the JSON link: the plane held at 17 m/s, its pitot blocked at 0.05 s,
+/// an 8 m/s headwind from 0.1 s: the reply's `airspeed` stays at its value before the
+/// blockage, bit for bit, while the true airspeed becomes 25 m/s.
+#[test]
+fn a_blocked_pitot_freezes_the_json_airspeed() {
+    let dir = std::env::temp_dir().join(format!("sixdof-ap-pitot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let world = dir.join("w.toml");
+    std::fs::write(
+        &world,
+        "[initial]\nlat_deg = 47.397742\nlon_deg = 8.545594\nalt_m = 1000.0\nhome_alt_m = 488.0\n\
+         on_ground = false\nairspeed_mps = 17.0\n\
+         [[param_changes]]\nt_s = 0.05\nSIM_ARSPD_FAIL = 1\n\
+         [[param_changes]]\nt_s = 0.1\nSIM_WIND_SPD = 8.0\n",
+    )
+    .unwrap();
+    let cfg = RunConfig {
+        airframe: "plane".into(),
+        world: Some(world),
+        status_line: false,
+        ..RunConfig::default()
+    };
+    let mut p = ArduPilotPlant::new(&cfg, Duration::ZERO).expect("plant");
+    std::fs::remove_dir_all(&dir).ok();
+    let mut airspeeds = Vec::new();
+    for k in 0..200u32 {
+        // PWM 0: no output, so the outputs stay disarmed and the start held
+        let packet = ServoPacket::new(400, k, &[0; 4]);
+        let r = text(
+            p.on_datagram(Duration::ZERO, &bytes(&packet), peer(50000))
+                .unwrap(),
+        );
+        airspeeds.push(number_after(&r, "airspeed"));
+    }
+    assert!(
+        airspeeds.iter().all(|&v| v == airspeeds[0]),
+        "held, then frozen"
+    );
+    assert!((p.world().aux().aero.tas_mps - 25.0).abs() < 1e-6);
+}
+
 #[test]
 fn an_airframe_without_a_map_cannot_run_the_ardupilot_link() {
     let cfg = RunConfig {

@@ -193,6 +193,11 @@ impl World {
         &self.faults.log
     }
 
+    /// The schedule of changes in force ([`World::set_param_schedule`]).
+    pub fn param_schedule(&self) -> &ParamSchedule {
+        &self.faults.schedule
+    }
+
     /// Changes that take effect at their simulation times (replacing any earlier schedule;
     /// entries already due fire at the next step).
     pub fn set_param_schedule(&mut self, schedule: ParamSchedule) {
