@@ -303,6 +303,59 @@ impl Actuators {
         })
     }
 
+    /// Give the ground contacts' steering and brake channels their roles, so that they too
+    /// are read through the sanitiser (NaN held, range clamped and counted, 0 disarmed):
+    /// `steering` and `brakes` are (contact index, channel). A steering channel may be a
+    /// surface's (a rudder that also steers the nose wheel), not a motor's; a brake
+    /// channel drives nothing else. Errors name `ground.contacts[i].KEY`.
+    pub fn with_ground_channels(
+        mut self,
+        steering: &[(usize, usize)],
+        brakes: &[(usize, usize)],
+    ) -> Result<Actuators, ValidationError> {
+        let mut role = self.channels.roles();
+        let clash = |i: usize, key: &str, ch: usize, what: &str| {
+            ValidationError::new(
+                format!("ground.contacts[{i}].{key}"),
+                format!("channel {ch} already drives {what}"),
+            )
+        };
+        for &(i, ch) in steering {
+            match role.get(ch) {
+                Some(ChannelRole::Motor) => {
+                    return Err(clash(i, "steering_channel", ch, "a motor (0..1)"));
+                }
+                Some(ChannelRole::Brake) => {
+                    return Err(clash(i, "steering_channel", ch, "a brake (0..1)"));
+                }
+                Some(_) => role[ch] = ChannelRole::Servo,
+                None => {}
+            }
+        }
+        for &(i, ch) in brakes {
+            match role.get(ch) {
+                Some(ChannelRole::Motor) => return Err(clash(i, "brake_channel", ch, "a motor")),
+                Some(ChannelRole::Servo) => {
+                    return Err(clash(
+                        i,
+                        "brake_channel",
+                        ch,
+                        "a surface or steering (-1..1)",
+                    ));
+                }
+                Some(_) => role[ch] = ChannelRole::Brake,
+                None => {}
+            }
+        }
+        self.channels = Sanitiser::new(role);
+        Ok(self)
+    }
+
+    /// The sanitised commands of every channel: what [`Actuators::held`] gives for each.
+    pub fn sanitised(&self) -> [f64; CHANNELS] {
+        std::array::from_fn(|ch| self.channels.held(ch))
+    }
+
     /// Take one set of channel commands at simulated time `time_s` (for the warning rate).
     /// Sanitises them (module documentation, step 1) and sets the surfaces' targets; the
     /// deflections move in [`Actuators::advance`].

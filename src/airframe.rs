@@ -88,8 +88,17 @@ impl Vehicle {
         let mass = cfg.mass.build()?;
         let propulsors = propulsion::build_propulsors(&cfg.propulsors)?;
         let motor_channels: Vec<usize> = propulsors.iter().map(|p| p.channel).collect();
-        let actuators = Actuators::new(&cfg.surfaces, &motor_channels)?;
         let ground = cfg.ground.as_ref().map(|g| g.build(&mass)).transpose()?;
+        let contacts = ground.iter().flat_map(|g| g.contacts.iter().enumerate());
+        let steering: Vec<(usize, usize)> = contacts
+            .clone()
+            .filter_map(|(i, c)| c.steering_channel.map(|ch| (i, ch)))
+            .collect();
+        let brakes: Vec<(usize, usize)> = contacts
+            .filter_map(|(i, c)| c.brake_channel.map(|ch| (i, ch)))
+            .collect();
+        let actuators = Actuators::new(&cfg.surfaces, &motor_channels)?
+            .with_ground_channels(&steering, &brakes)?;
         let launcher = cfg
             .launcher
             .as_ref()

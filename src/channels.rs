@@ -9,8 +9,8 @@
 //!
 //! [`Sanitiser::command`] takes one set of normalised commands. Armed, each channel with a
 //! role is read: NaN or infinite values are replaced by the channel's last good value
-//! (held; 0 before any), values outside the channel's range (servos -1..1, motors 0..1) are
-//! clamped. Both are counted per channel and logged with `tracing::warn!` at most once per
+//! (held; 0 before any), values outside the channel's range are clamped (servos and steering
+//! -1..1, motors and brakes 0..1). Both are counted per channel and logged with `tracing::warn!` at most once per
 //! channel per second of simulated time. Values within [`RANGE_TOLERANCE`] of the range are
 //! clamped without being counted (float rounding of a full-scale command is not a fault).
 //! Disarmed, the channel values are not read and the held values are reset to 0. Channels
@@ -43,15 +43,18 @@ pub enum ChannelRole {
     Unused,
     /// One or more motors: range 0..1.
     Motor,
-    /// One or more surfaces: range -1..1.
+    /// One or more surfaces or steerable wheels: range -1..1.
     Servo,
+    /// Wheel brakes: range 0..1.
+    Brake,
 }
 
 impl ChannelRole {
-    /// The channel's range, (low, high): motors 0..1, servos (and unused channels) -1..1.
+    /// The channel's range, (low, high): motors and brakes 0..1, servos (and unused
+    /// channels) -1..1.
     pub fn range(self) -> (f64, f64) {
         match self {
-            ChannelRole::Motor => (0.0, 1.0),
+            ChannelRole::Motor | ChannelRole::Brake => (0.0, 1.0),
             ChannelRole::Unused | ChannelRole::Servo => (-1.0, 1.0),
         }
     }
@@ -137,6 +140,11 @@ impl Sanitiser {
             self.unreported[ch] = 0;
             self.warnings += 1;
         }
+    }
+
+    /// Every channel's role.
+    pub fn roles(&self) -> [ChannelRole; CHANNELS] {
+        self.role
     }
 
     /// Back to the initial condition: disarmed, nothing held, counters zero.

@@ -474,3 +474,57 @@ fn documented_example_parses() {
     assert_eq!(act.surfaces().len(), 1);
     assert_eq!(act.surfaces()[0].name, "elevon_left");
 }
+
+/// Steering and brake channels go through the sanitiser like every other: a steering-only
+/// channel (no surface on it) gets the servo range, a brake channel 0..1; armed, a NaN is
+/// held at the last good value and a value out of range is clamped and counted; disarmed,
+/// both read 0 (the wheel centred, the brake off).
+#[test]
+fn ground_steering_and_brake_channels_are_sanitised_and_disarm_to_zero() {
+    let act = build(
+        r#"
+        [[surfaces]]
+        name = "rudder"
+        channel = 2
+        max_deflection_deg = 25.0
+        mix = { rudder = 1.0 }
+        "#,
+        &[4],
+    )
+    .unwrap();
+    // the rudder also steers contact 0; channel 5 steers contact 1; channel 7 brakes
+    let mut act = act
+        .with_ground_channels(&[(0, 2), (1, 5)], &[(2, 7)])
+        .unwrap();
+    assert_eq!(act.role(5), ChannelRole::Servo);
+    assert_eq!(act.role(7), ChannelRole::Brake);
+    act.command(&channels(&[(5, 0.4), (7, 0.8)]), true, 0.0);
+    assert_eq!((act.sanitised()[5], act.sanitised()[7]), (0.4, 0.8));
+    act.command(&channels(&[(5, f64::NAN), (7, 1.5)]), true, 0.01);
+    assert_eq!(act.sanitised()[5], 0.4, "NaN held");
+    assert_eq!(act.sanitised()[7], 1.0, "clamped to the brake's 0..1");
+    assert_eq!((act.non_finite_count(5), act.out_of_range_count(7)), (1, 1));
+    act.command(&channels(&[(5, 0.4), (7, 0.8)]), false, 0.02);
+    assert_eq!(
+        (act.sanitised()[5], act.sanitised()[7]),
+        (0.0, 0.0),
+        "disarmed"
+    );
+    // a brake on a surface's channel, or steering on a motor's, is refused with its key
+    let clash = build(
+        "[[surfaces]]\nname = \"e\"\nchannel = 3\nmax_deflection_deg = 20.0\nmix = { elevator = 1.0 }\n",
+        &[4],
+    )
+    .unwrap()
+    .with_ground_channels(&[(0, 4)], &[])
+    .unwrap_err();
+    assert_eq!(clash.key_path, "ground.contacts[0].steering_channel");
+    let clash = build(
+        "[[surfaces]]\nname = \"e\"\nchannel = 3\nmax_deflection_deg = 20.0\nmix = { elevator = 1.0 }\n",
+        &[4],
+    )
+    .unwrap()
+    .with_ground_channels(&[], &[(1, 3)])
+    .unwrap_err();
+    assert_eq!(clash.key_path, "ground.contacts[1].brake_channel");
+}

@@ -311,8 +311,9 @@ fn contact_forces(
 }
 
 impl GroundModel {
-    /// Steering and brake commands of every contact from the autopilot output channels
-    /// (normalised: steering -1..1, brake 0..1). A missing channel, or a contact without a
+    /// Steering and brake commands of every contact from the autopilot output channels as
+    /// the channel sanitiser leaves them (the world passes `Actuators::sanitised`: NaN held,
+    /// 0 disarmed; normalised: steering -1..1, brake 0..1). A missing channel, or a contact without a
     /// channel, gets 0.
     pub fn commands(&self, channels: &[f64]) -> GroundCommands {
         let mut cmd = GroundCommands::default();

@@ -177,7 +177,7 @@ pub fn linearize(world: &World, trim: &Trim) -> Linear {
     let mut b = DMatrix::zeros(STATES, channels.len());
     for (j, &ch) in channels.iter().enumerate() {
         let lower = match actuators.role(ch) {
-            crate::actuators::ChannelRole::Motor => 0.0,
+            crate::actuators::ChannelRole::Motor | crate::actuators::ChannelRole::Brake => 0.0,
             _ => -1.0,
         };
         let u0 = trim.channels[ch];

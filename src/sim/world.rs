@@ -418,7 +418,8 @@ impl World {
             );
         }
         if let Some(g) = &self.vehicle.ground {
-            self.ground_cmd = g.commands(channels);
+            // through the sanitiser, as every channel: NaN held, clamped, 0 disarmed
+            self.ground_cmd = g.commands(&self.actuators.sanitised());
         }
         self.update_wind(t);
         let alpha_before = self.flow.alpha_rad;
@@ -513,7 +514,7 @@ impl World {
             .map(|p| p.steady_state(actuators.motor_command(p.channel), armed))
             .collect();
         let ground_cmd = match &self.vehicle.ground {
-            Some(g) => g.commands(channels),
+            Some(g) => g.commands(&actuators.sanitised()),
             None => GroundCommands::default(),
         };
         let effectors = Effectors {

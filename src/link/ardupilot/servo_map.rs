@@ -68,6 +68,7 @@ impl ServoMap {
                     }
                     (us - PWM_MIN_US as f64) / (PWM_MAX_US - PWM_MIN_US) as f64
                 }
+                ChannelRole::Brake => (us - PWM_MIN_US as f64) / (PWM_MAX_US - PWM_MIN_US) as f64,
                 _ => {
                     c.armed = true;
                     r.sign * (us - PWM_TRIM_US as f64) / (PWM_MAX_US - PWM_TRIM_US) as f64
