@@ -399,10 +399,30 @@ pub fn world_over(
     alt_m: f64,
     home_alt_m: f64,
 ) -> Result<World, crate::config::ConfigError> {
-    let text = format!(
-        "airframe = {airframe:?}\nduration_s = 1.0\n[initial]\nlat_deg = {}\nlon_deg = {}\nalt_m = {alt_m:?}\nhome_alt_m = {:?}\n",
-        PX4_HOME.0, PX4_HOME.1, home_alt_m
-    );
+    use super::scenario::{InitialCondition, ScenarioConfig};
+    let mut initial = InitialCondition::on_ground_at(PX4_HOME.0, PX4_HOME.1, alt_m);
+    initial.on_ground = false;
+    initial.home_alt_m = Some(home_alt_m);
+    let cfg = ScenarioConfig {
+        airframe: airframe.to_string(),
+        duration_s: 1.0,
+        dt_s: super::DEFAULT_DT_S,
+        integrator: Default::default(),
+        output_rate_hz: None,
+        initial,
+        environment: Default::default(),
+        armed: true,
+        controls: Vec::new(),
+        params: Default::default(),
+        param_changes: Vec::new(),
+    };
     let dir = std::env::current_dir().unwrap_or_default();
-    Ok(super::Scenario::from_toml("<trim>", &text, &dir)?.world())
+    let locate = |e: &crate::config::ValidationError| crate::config::ConfigError {
+        file: "<trim>".into(),
+        line: 0,
+        column: 0,
+        key: e.key_path.clone(),
+        message: e.message.clone(),
+    };
+    Ok(super::Scenario::from_config(cfg, "<trim>", &dir, &locate)?.world())
 }
