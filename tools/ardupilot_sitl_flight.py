@@ -140,8 +140,10 @@ def start(args, out, log):
     home = ",".join(f"{x}" for x in HOME)
     plant_cmd = [args.sixdof, "run", "--link", "ardupilot-json",
                  "--airframe", args.airframe or airframe, "--instance", str(args.instance),
-                 "--home", home, "--log", os.path.join(out, "sixdof.csv"),
+                 "--log", os.path.join(out, "sixdof.csv"),
                  "--seed", str(args.seed), "--quiet"]
+    # a world file (wind, [params]) must start the vehicle at HOME, ArduPilot's --home
+    plant_cmd += ["--world", os.path.abspath(args.world)] if args.world else ["--home", home]
     log("plant: " + " ".join(plant_cmd))
     plant = subprocess.Popen(plant_cmd, stdout=open(os.path.join(out, "sixdof.log"), "w"),
                              stderr=subprocess.STDOUT, start_new_session=True)
@@ -212,10 +214,11 @@ def fly_copter(g, args, log, res):
     g.wait_sim(args.hold, "hold window")
     n, dz, dh = g.hold_figures(n0, t0, args.hold, lp.x, lp.y, hp.z - args.alt)
     res.update(hold_t0_s=t0, hold_samples=n, hold_alt_err_max_m=dz, hold_pos_err_max_m=dh)
-    hold_ok = n > 0 and dz <= 0.5
+    hold_ok = n > 0 and dz <= args.hold_alt_tol and dh <= args.hold_pos_tol
     res["hold_pass"] = hold_ok
-    log(f"hold {args.hold:.0f} s ({n} samples): altitude error max {dz:.3f} m (limit 0.5), "
-        f"horizontal drift max {dh:.3f} m -> {'ok' if hold_ok else 'FAIL'}")
+    log(f"hold {args.hold:.0f} s ({n} samples): altitude error max {dz:.3f} m (limit "
+        f"{args.hold_alt_tol}), horizontal drift max {dh:.3f} m (limit {args.hold_pos_tol}) "
+        f"-> {'ok' if hold_ok else 'FAIL'}")
     if not set_mode(g, COPTER_LAND, log):
         return False
     landed = g.wait(lambda: (e := g.last.get("EXTENDED_SYS_STATE")) is not None
@@ -326,6 +329,10 @@ def main():
     ap.add_argument("--hold", type=float, default=30.0, help="copter hold window, s")
     ap.add_argument("--settle", type=float, default=5.0, help="copter settle before hold, s")
     ap.add_argument("--alt-plane", type=float, default=60.0, help="plane loiter altitude, m")
+    ap.add_argument("--hold-alt-tol", type=float, default=0.5, help="copter hold altitude limit, m")
+    ap.add_argument("--hold-pos-tol", type=float, default=float("inf"),
+                    help="copter hold horizontal limit, m (default: reported only)")
+    ap.add_argument("--world", help="sixdof world file (wind, [params]) starting at the home")
     ap.add_argument("--ready-timeout", type=float, default=180.0)
     ap.add_argument("--no-netns", action="store_true",
                     help="do not enter a private network namespace (ports must be free)")

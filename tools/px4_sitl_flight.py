@@ -19,6 +19,15 @@ by you; nothing of PX4 lives in this repository), this script
 5. stops PX4 and the plant, copies PX4's ULog next to the plant's CSV in --out, and runs
    tools/ulog_report.py on it (estimator health, sensor health, estimate vs truth).
 
+Conditions (docs/params.md): `--world FILE` starts the plant with a world file (its
+`[environment]` and `[params]`: wind, turbulence, sensor faults from the start);
+`--plant-gcs-port P` gives the plant a ground-station link of its own on 127.0.0.1:P, and
+`--fault NAME=VALUE` (repeatable) sets those simulation parameters on it over MAVLink
+(PARAM_SET, echo awaited) `--fault-at S` seconds of PX4 time into the quad's hold. With a
+fault the quad flies no mission: the hold before the fault is scored (`--hold-alt-tol`,
+`--hold-pos-tol`), then the script watches PX4's modes and STATUSTEXTs for the rest of the
+hold window and reports what PX4 did (`fault_modes`, and whether the plant reported a crash).
+
 Prints one line per phase and "FLIGHT: PASS|FAIL" with the figures. Exit 0 pass, 1 fail,
 2 setup error (PX4 or sixdof missing, no MAVLink from PX4), 4 pymavlink missing.
 
@@ -40,7 +49,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 try:
-    from mavgcs import Gcs, Runway, loiter_then_rtl, mav, offset_latlon, stop
+    from mavgcs import Gcs, Runway, loiter_then_rtl, mav, mavutil, offset_latlon, stop
 except ImportError as exc:  # pragma: no cover
     print(f"px4_sitl_flight: pymavlink missing ({exc}); pip install -r tools/requirements.txt",
           file=sys.stderr)
@@ -96,6 +105,10 @@ def start(args, out, log):
     plant_cmd = [args.sixdof, "run", "--airframe", airframe, "--instance", str(args.instance),
                  "--speed", args.speed, "--log", os.path.join(out, "sixdof.csv"),
                  "--seed", str(args.seed)]
+    if args.world:
+        plant_cmd += ["--world", os.path.abspath(args.world)]
+    if args.plant_gcs_port:
+        plant_cmd += ["--gcs", f"udp:127.0.0.1:{args.plant_gcs_port}"]
     log("plant: " + " ".join(plant_cmd))
     plant = subprocess.Popen(plant_cmd, stdout=open(os.path.join(out, "sixdof.log"), "w"),
                              stderr=subprocess.STDOUT, start_new_session=True)
@@ -158,6 +171,50 @@ def rel_alt(g):
     return -(lp.z - hp.z)
 
 
+class PlantParams:
+    """The plant's own MAVLink system (200 + instance on its --gcs link): set simulation
+    parameters with PARAM_SET and wait for the PARAM_VALUE echo."""
+
+    def __init__(self, port, instance, log):
+        self.m = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255,
+                                            source_component=191, dialect="common")
+        self.sysid = 200 + instance % 55
+        self.log = log
+
+    def set(self, name, value, timeout=5.0):
+        self.m.mav.param_set_send(self.sysid, 1, name.encode(), float(value),
+                                  mav.MAV_PARAM_TYPE_REAL32)
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            msg = self.m.recv_match(type=["PARAM_VALUE", "STATUSTEXT"], blocking=True, timeout=0.2)
+            if msg is None or msg.get_srcSystem() != self.sysid:
+                continue
+            if msg.get_type() == "STATUSTEXT":
+                self.log(f"  plant: {msg.text}")
+            elif msg.param_id == name:
+                self.log(f"  plant: {name} = {msg.param_value:g}")
+                return msg.param_value == float(value)
+        self.log(f"  plant: no answer to {name} = {value}")
+        return False
+
+
+def watch_after_fault(g, seconds, log, res):
+    """PX4's modes and messages for `seconds` of its time after a fault."""
+    modes, n_texts = [g.mode], len(g.texts)
+    t_end = (g.t_boot_s or 0.0) + seconds
+
+    def cond():
+        if g.mode != modes[-1]:
+            modes.append(g.mode)
+            log(f"  PX4 mode -> {g.mode} at {g.t_boot_s or 0:.1f} s")
+        return (g.t_boot_s or 0.0) >= t_end
+
+    g.wait(cond, seconds * 5 + 10, None)
+    res["fault_modes"] = "->".join(modes)
+    res["fault_texts"] = len(g.texts) - n_texts
+    res["armed_after_fault"] = g.armed
+
+
 def fly_quad(g, args, log, res):
     hp = g.last["HOME_POSITION"]
     lat0, lon0, alt0 = hp.latitude * 1e-7, hp.longitude * 1e-7, hp.altitude * 1e-3
@@ -193,16 +250,26 @@ def fly_quad(g, args, log, res):
     lp = g.last["LOCAL_POSITION_NED"]
     t0 = g.t_boot_s
     n0 = len(g.samples)
-    g.wait_sim(args.hold, "hold window")
-    n, dz, dh = g.hold_figures(n0, t0, args.hold, lp.x, lp.y, hp.z - alt)
+    scored = args.fault_at if args.fault else args.hold
+    g.wait_sim(scored, "hold window")
+    n, dz, dh = g.hold_figures(n0, t0, scored, lp.x, lp.y, hp.z - alt)
     res["hold_samples"] = n
     res["hold_alt_err_max_m"] = dz
     res["hold_pos_err_max_m"] = dh
-    hold_ok = n > 0 and res["hold_alt_err_max_m"] <= 0.5 and res["hold_pos_err_max_m"] <= 1.0
+    hold_ok = n > 0 and dz <= args.hold_alt_tol and dh <= args.hold_pos_tol
     res["hold_pass"] = hold_ok
-    log(f"hold {args.hold:.0f} s ({n} samples): altitude error max "
-        f"{res['hold_alt_err_max_m']:.3f} m (limit 0.5), horizontal max "
-        f"{res['hold_pos_err_max_m']:.3f} m (limit 1.0) -> {'ok' if hold_ok else 'FAIL'}")
+    log(f"hold {scored:.0f} s ({n} samples): altitude error max {dz:.3f} m (limit "
+        f"{args.hold_alt_tol}), horizontal max {dh:.3f} m (limit {args.hold_pos_tol}) -> "
+        f"{'ok' if hold_ok else 'FAIL'}")
+    if args.fault:
+        plant = PlantParams(args.plant_gcs_port, args.instance, log)
+        applied = all(plant.set(*kv.split("=", 1)) for kv in args.fault)
+        res["fault"] = ",".join(args.fault)
+        res["fault_applied"] = applied
+        log(f"fault {res['fault']} at {g.t_boot_s or 0:.1f} s (applied {applied}); watching "
+            f"{args.hold - args.fault_at:.0f} s")
+        watch_after_fault(g, args.hold - args.fault_at, log, res)
+        return hold_ok and applied
     r = g.command(mav.MAV_CMD_MISSION_START, 0, len(items) - 1)
     log(f"mission start (result {r})")
     if not g.wait(lambda: len(items) - 1 in g.reached, 240, "last waypoint"):
@@ -268,9 +335,20 @@ def main():
     ap.add_argument("--alt-plane", type=float, default=60.0, help="plane mission altitude, m")
     ap.add_argument("--cruise-mps", type=float, default=15.0,
                     help="plane airspeed for the loiter time (FW_AIRSPD_TRIM)")
+    ap.add_argument("--hold-alt-tol", type=float, default=0.5, help="quad hold altitude limit, m")
+    ap.add_argument("--hold-pos-tol", type=float, default=1.0, help="quad hold horizontal limit, m")
+    ap.add_argument("--world", help="sixdof world file (environment, [params]) for the plant")
+    ap.add_argument("--plant-gcs-port", type=int, default=0,
+                    help="give the plant a GCS link on 127.0.0.1:PORT (needed by --fault)")
+    ap.add_argument("--fault", action="append", default=[], metavar="SIM_NAME=VALUE",
+                    help="simulation parameter set on the plant during the quad's hold")
+    ap.add_argument("--fault-at", type=float, default=10.0,
+                    help="seconds (PX4 time) into the hold at which the faults are set")
     ap.add_argument("--ready-timeout", type=float, default=120.0)
     ap.add_argument("--out", default="px4_flight_out")
     args = ap.parse_args()
+    if args.fault and not args.plant_gcs_port:
+        ap.error("--fault needs --plant-gcs-port")
     out = os.path.abspath(args.out)
     os.makedirs(out, exist_ok=True)
     logf = open(os.path.join(out, "flight.txt"), "w")
