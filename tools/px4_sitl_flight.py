@@ -180,6 +180,9 @@ class PlantParams:
                                             source_component=191, dialect="common")
         self.sysid = 200 + instance % 55
         self.log = log
+        # udpin learns where to send from the first datagram: hear the plant first
+        hb = self.m.wait_heartbeat(timeout=10)
+        log(f"  plant: system {hb.get_srcSystem() if hb else None} on its GCS link")
 
     def set(self, name, value, timeout=5.0):
         self.m.mav.param_set_send(self.sysid, 1, name.encode(), float(value),
