@@ -1275,11 +1275,11 @@ fn missing_required_keys_are_named() {
     assert!(err.contains("missing key"), "{err}");
 }
 
-/// The TOML example in the module documentation of src/propulsion.rs is a valid file: every
+/// The TOML example in the module documentation of src/propulsion/config.rs is a valid file: every
 /// kind builds (the example names repeat across kinds, so each entry is built alone).
 #[test]
 fn documented_example_parses() {
-    let source = include_str!("../src/propulsion.rs");
+    let source = include_str!("../src/propulsion/config.rs");
     let toml = doc_block(source, "//! ```toml");
     let f: common::PropulsorsFile = sixdof::config::from_str("doc.toml", &toml).unwrap();
     assert_eq!(f.propulsors.len(), 5);
