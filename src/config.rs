@@ -301,7 +301,7 @@ fn innermost(entries: &[Entry], offset: usize) -> Option<String> {
 }
 
 /// `path.key`, quoting `key` if it is not a bare TOML key.
-fn join_key(path: &str, key: &str) -> String {
+pub(crate) fn join_key(path: &str, key: &str) -> String {
     let bare = !key.is_empty()
         && key
             .chars()
@@ -500,8 +500,9 @@ fn missing_field(message: &str) -> Option<String> {
 }
 
 /// serde/toml wording made to speak TOML: "struct Foo" -> "a table", "sequence" -> "array",
-/// "map" -> "table"; "did you mean" added to unknown keys; duplicate keys explained.
-fn explain(message: &str) -> String {
+/// "map" -> "table"; "did you mean" added to unknown keys; duplicate keys explained. Also
+/// for serde errors raised after parsing, on values kept as written.
+pub(crate) fn explain(message: &str) -> String {
     let mut m = message.to_string();
     while let Some(at) = m.find("expected struct ") {
         let name_start = at + "expected struct ".len();

@@ -1,7 +1,5 @@
-//! The `[[propulsors]]` entries of an airframe file as written.
-//!
-//! An airframe file lists its propulsors as an array of tables, one per propulsor, tagged by
-//! `kind`:
+//! The `[[propulsors]]` entries of an airframe file as written: one table per propulsor,
+//! tagged by `kind`.
 //!
 //! ```toml
 //! [[propulsors]]              # multirotor rotor (PX4 Gazebo "Iris" motor 0, front right)
@@ -84,18 +82,47 @@
 //! ceiling_decay_m = 2000.0      # optional; default 2000
 //! ```
 //!
-//! Every entry has `kind`, `name`, `channel`, `position_m` and `axis`; the other keys
-//! belong to the kinds shown above (required unless marked optional there), and a key of
-//! another kind is an error that names it.
+//! Every entry has `kind`, `name`, `channel`, `position_m` and `axis` ([`CommonConfig`]);
+//! the other keys belong to the kinds shown above ([`RotorConfig`], [`PropellerConfig`],
+//! [`ElectricPropConfig`], [`JetConfig`]; required unless marked optional there), and a key
+//! of another kind is an error that names it and the kind's keys.
 //!
-//! Owns the entry's schema ([`PropulsorConfig`], its `kind` and `spin`, the tables' shapes)
-//! and which keys belong to which kind; uses `serde` and the US-1976 sea-level density
-//! (the jet's default reference).
+//! # Reading an entry
+//!
+//! An entry is read in two steps, so that every error names its key and its place in the
+//! file:
+//!
+//! 1. Reading the file ([`PropulsorConfig`]'s `Deserialize`) takes `kind` and keeps every
+//!    other key with its value as written, each of which must be a key of some kind: a
+//!    misspelt key is reported there, at its line, with the keys of the entry's kind (of
+//!    every kind if it is read before `kind`).
+//! 2. Building ([`PropulsorConfig::typed`]) types the keys by the structs of the kind,
+//!    [`CommonConfig`] for the common keys and the kind's own struct for the rest, each
+//!    with `deny_unknown_fields`, and names the key of any error: a key of another kind
+//!    (with the kind's keys), a missing key, a wrong type or length.
+//!    [`crate::config::locate`] then finds its place in the file.
+//!
+//! The kind picks its struct here rather than through a serde internally tagged enum
+//! (`#[serde(tag = "kind")]`): serde buffers such a table before it knows the variant and
+//! reports an error inside it with neither its key nor its place. The common keys have a
+//! struct of their own since serde's `flatten` does not work with `deny_unknown_fields`.
+//! The lists of keys in the messages come from the structs themselves.
+//!
+//! Owns the entry's schema ([`PropulsorConfig`], [`PropulsorKind`], [`Spin`], the common
+//! keys) and the two steps; the kinds' own structs live with their models. Uses `serde`,
+//! the keys machinery of `keys` and [`crate::config`] for the TOML wording of errors.
 
-use crate::atmosphere::us1976::RHO0_KGPM3;
+use super::electric_prop::ElectricPropConfig;
+use super::jet::JetConfig;
+use super::keys::{KeyError, What, keys_of, typed};
+use super::propeller::PropellerConfig;
+use super::rotor::RotorConfig;
+use crate::config::{ValidationError, explain, join_key};
 use serde::Deserialize;
+use serde::de::{self, DeserializeSeed, Deserializer, MapAccess, Visitor};
+use std::fmt;
 
-/// Sense of rotation seen from the tip of the thrust axis (see the module documentation).
+/// Sense of rotation seen from the tip of the thrust axis (see [`crate::propulsion`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Spin {
@@ -115,37 +142,6 @@ impl Spin {
     }
 }
 
-/// A coefficient over the advance ratio, `{ j = [...], value = [...] }`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AdvanceRatioTableConfig {
-    /// Advance ratios J = V / (n D), strictly increasing.
-    pub j: Vec<f64>,
-    pub value: Vec<f64>,
-}
-
-/// A propeller's full-command shaft power over its speed,
-/// `{ speed_radps = [...], value_w = [...] }`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PowerCurveConfig {
-    /// Shaft speeds, rad/s, strictly increasing, >= 0.
-    pub speed_radps: Vec<f64>,
-    /// Shaft power at command 1, W, >= 0.
-    pub value_w: Vec<f64>,
-}
-
-/// The fraction of the full-command power over the command,
-/// `{ command = [...], value = [...] }`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ThrottleCurveConfig {
-    /// Normalised commands, strictly increasing (0..1 is what the actuators send).
-    pub command: Vec<f64>,
-    /// Fraction of the full-command power, >= 0.
-    pub value: Vec<f64>,
-}
-
 /// Which model a `[[propulsors]]` entry is (its `kind` key).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -161,6 +157,14 @@ pub enum PropulsorKind {
 }
 
 impl PropulsorKind {
+    /// Every kind.
+    pub const ALL: [PropulsorKind; 4] = [
+        PropulsorKind::Rotor,
+        PropulsorKind::Propeller,
+        PropulsorKind::ElectricProp,
+        PropulsorKind::Jet,
+    ];
+
     /// The `kind` string as written.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -171,30 +175,26 @@ impl PropulsorKind {
         }
     }
 
-    pub(super) fn bit(self) -> u8 {
-        match self {
-            PropulsorKind::Rotor => ROTOR,
-            PropulsorKind::Propeller => PROPELLER,
-            PropulsorKind::ElectricProp => ELECTRIC,
-            PropulsorKind::Jet => JET,
-        }
+    /// Every key an entry of this kind may have: `kind`, the common keys, then its own,
+    /// in the order of their structs.
+    pub fn keys(self) -> impl Iterator<Item = &'static str> {
+        let own = match self {
+            PropulsorKind::Rotor => keys_of::<RotorConfig>(),
+            PropulsorKind::Propeller => keys_of::<PropellerConfig>(),
+            PropulsorKind::ElectricProp => keys_of::<ElectricPropConfig>(),
+            PropulsorKind::Jet => keys_of::<JetConfig>(),
+        };
+        std::iter::once("kind")
+            .chain(keys_of::<CommonConfig>().iter().copied())
+            .chain(own.iter().copied())
     }
 }
 
-pub(super) const ROTOR: u8 = 1;
-pub(super) const PROPELLER: u8 = 2;
-pub(super) const ELECTRIC: u8 = 4;
-pub(super) const JET: u8 = 8;
-
-/// One `[[propulsors]]` entry as written. One flat table for every kind, so that a parse
-/// error keeps its place in the file (serde's internally tagged enums lose the position);
-/// [`Propulsor::from_config`] then requires the keys the `kind` needs and rejects the keys
-/// it does not use, naming them. See the module documentation for which keys belong to
-/// which kind and their defaults.
+/// The keys of every kind.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct PropulsorConfig {
-    pub kind: PropulsorKind,
+pub struct CommonConfig {
+    /// Unique among the propulsors (it labels logs).
     pub name: String,
     /// Autopilot output channel, 0..15 (command 0..1).
     pub channel: usize,
@@ -202,204 +202,240 @@ pub struct PropulsorConfig {
     pub position_m: [f64; 3],
     /// Thrust direction, body (normalised at build).
     pub axis: [f64; 3],
-    /// rotor, propeller, electric_prop (required).
-    #[serde(default)]
-    pub spin: Option<Spin>,
-    /// rotor (required): kF, N/(rad/s)^2 (Gazebo `motorConstant`).
-    #[serde(default)]
-    pub thrust_coefficient_n_per_rad2ps2: Option<f64>,
-    /// rotor (required): kM, m; reaction torque = kM * thrust (Gazebo `momentConstant`).
-    #[serde(default)]
-    pub moment_coefficient_m: Option<f64>,
-    /// rotor (required): lag when speeding up, s (Gazebo `timeConstantUp`).
-    #[serde(default)]
-    pub time_constant_up_s: Option<f64>,
-    /// rotor (required): lag when slowing down, s (Gazebo `timeConstantDown`).
-    #[serde(default)]
-    pub time_constant_down_s: Option<f64>,
-    /// rotor (default 0): N s^2/(rad m); drag = -w c v_perp (Gazebo `rotorDragCoefficient`).
-    #[serde(default)]
-    pub rotor_drag_coefficient: Option<f64>,
-    /// rotor (default 0): N s^2/rad; rolling moment = -s w c v_perp (Gazebo
-    /// `rollingMomentCoefficient`, here with the spin sign).
-    #[serde(default)]
-    pub rolling_moment_coefficient: Option<f64>,
-    /// rotor, propeller (required): speed at command 1, rad/s.
-    #[serde(default)]
-    pub max_speed_radps: Option<f64>,
-    /// rotor, propeller (default 0): speed when armed at command 0 (Gazebo
-    /// `zeroPositionArmed`), rad/s.
-    #[serde(default)]
-    pub idle_speed_radps: Option<f64>,
-    /// rotor, propeller, electric_prop (default 0): rotor inertia about its spin axis.
-    #[serde(default)]
-    pub rotor_inertia_kgm2: Option<f64>,
-    /// propeller, electric_prop (required).
-    #[serde(default)]
-    pub diameter_m: Option<f64>,
-    /// propeller (required): thrust coefficient over the advance ratio.
-    #[serde(default)]
-    pub ct: Option<AdvanceRatioTableConfig>,
-    /// propeller (required): power coefficient over the advance ratio.
-    #[serde(default)]
-    pub cp: Option<AdvanceRatioTableConfig>,
-    /// propeller (speed), electric_prop (throttle), jet (spool) (required): lag, s; 0 = none.
-    #[serde(default)]
-    pub time_constant_s: Option<f64>,
-    /// propeller, power mode: shaft power at command 1, W, the same at every speed (this
-    /// or `power_curve` selects the power mode).
-    #[serde(default)]
-    pub max_power_w: Option<f64>,
-    /// propeller, power mode: shaft power at command 1 over the shaft speed (this or
-    /// `max_power_w` selects the power mode).
-    #[serde(default)]
-    pub power_curve: Option<PowerCurveConfig>,
-    /// propeller, power mode (default 0): fraction of the full-command power at command 0
-    /// when armed, 0..1.
-    #[serde(default)]
-    pub idle_power_fraction: Option<f64>,
-    /// propeller, power mode (default: the command itself): fraction of the full-command
-    /// power over the command.
-    #[serde(default)]
-    pub throttle_curve: Option<ThrottleCurveConfig>,
-    /// propeller, power mode (default: none besides the 1 rad/s floor): engine torque
-    /// limit, N m (an electric motor's current-limited stall torque).
-    #[serde(default)]
-    pub max_torque_nm: Option<f64>,
-    /// electric_prop (required): motor speed constant from the datasheet, rpm/V.
-    #[serde(default)]
-    pub kv_rpm_per_volt: Option<f64>,
-    /// electric_prop (default 60 / (2 pi KV), the SI back-emf constant): torque constant.
-    #[serde(default)]
-    pub kq_nm_per_a: Option<f64>,
-    /// electric_prop (required): motor winding resistance.
-    #[serde(default)]
-    pub resistance_ohm: Option<f64>,
-    /// electric_prop (required): no-load current i0.
-    #[serde(default)]
-    pub no_load_current_a: Option<f64>,
-    /// electric_prop (required): voltage at throttle 1.
-    #[serde(default)]
-    pub max_voltage_v: Option<f64>,
-    /// electric_prop (required): [C_T0, C_T1, C_T2], C_T = C_T0 + C_T1 J + C_T2 J^2.
-    #[serde(default)]
-    pub ct_polynomial: Option<[f64; 3]>,
-    /// electric_prop (required): [C_Q0, C_Q1, C_Q2], C_Q = C_Q0 + C_Q1 J + C_Q2 J^2.
-    #[serde(default)]
-    pub cq_polynomial: Option<[f64; 3]>,
-    /// jet (required): full-throttle thrust at the reference density.
-    #[serde(default)]
-    pub static_thrust_n: Option<f64>,
-    /// jet (default 0.7): exponent n of (rho / rho0)^n.
-    #[serde(default)]
-    pub lapse_exponent: Option<f64>,
-    /// jet (default [`RHO0_KGPM3`], 1.2250): reference density rho0.
-    #[serde(default)]
-    pub density_ref_kgpm3: Option<f64>,
-    /// jet (optional; no ceiling factor when absent): altitude h_c where the factor
-    /// `1 - exp((h - h_c) / d)` reaches 0.
-    #[serde(default)]
-    pub ceiling_altitude_m: Option<f64>,
-    /// jet (default 2000): the decay length d of the ceiling factor.
-    #[serde(default)]
-    pub ceiling_decay_m: Option<f64>,
 }
 
-/// Jet defaults (Stengel's FLIGHT business jet).
-pub(super) const DEFAULT_LAPSE_EXPONENT: f64 = 0.7;
-pub(super) const DEFAULT_DENSITY_REF_KGPM3: f64 = RHO0_KGPM3;
-pub(super) const DEFAULT_CEILING_DECAY_M: f64 = 2000.0;
+/// The keys of an entry's kind besides the common ones, typed by the kind's struct.
+#[derive(Clone, Debug, PartialEq)]
+pub enum KindConfig {
+    /// `kind = "rotor"`.
+    Rotor(RotorConfig),
+    /// `kind = "propeller"`.
+    Propeller(PropellerConfig),
+    /// `kind = "electric_prop"`.
+    ElectricProp(ElectricPropConfig),
+    /// `kind = "jet"`.
+    Jet(JetConfig),
+}
+
+/// One `[[propulsors]]` entry as written: its kind and its other keys, each a key of some
+/// kind, with their values (module documentation, "Reading an entry").
+#[derive(Clone, Debug, PartialEq)]
+pub struct PropulsorConfig {
+    /// Which model the entry is.
+    pub kind: PropulsorKind,
+    /// Every key but `kind`, in the order read.
+    keys: Vec<(String, toml::Value)>,
+}
 
 impl PropulsorConfig {
     /// Name of the array of tables in the airframe file.
     pub const ARRAY: &'static str = "propulsors";
 
-    /// Every kind-specific key: (name, given?, kinds that use it).
-    pub(super) fn kind_keys(&self) -> [(&'static str, bool, u8); 31] {
-        [
-            ("spin", self.spin.is_some(), ROTOR | PROPELLER | ELECTRIC),
-            (
-                "thrust_coefficient_n_per_rad2ps2",
-                self.thrust_coefficient_n_per_rad2ps2.is_some(),
-                ROTOR,
+    /// The entry typed by its kind (module documentation, step 2); errors name
+    /// `prefix.key`, `prefix` being the entry (`propulsors[2]`).
+    pub fn typed(&self, prefix: &str) -> Result<(CommonConfig, KindConfig), ValidationError> {
+        let common_keys = keys_of::<CommonConfig>();
+        let (common, own): (Vec<_>, Vec<_>) = self
+            .keys
+            .iter()
+            .map(|(key, value)| (key.as_str(), value))
+            .partition(|(key, _)| common_keys.contains(key));
+        let common =
+            typed(common.into_iter()).map_err(|e| self.located(e, prefix, "every propulsor"))?;
+        let own = own.into_iter();
+        let kind = match self.kind {
+            PropulsorKind::Rotor => typed(own).map(KindConfig::Rotor),
+            PropulsorKind::Propeller => typed(own).map(KindConfig::Propeller),
+            PropulsorKind::ElectricProp => typed(own).map(KindConfig::ElectricProp),
+            PropulsorKind::Jet => typed(own).map(KindConfig::Jet),
+        }
+        .map_err(|e| self.located(e, prefix, &format!("kind = \"{}\"", self.kind.as_str())))?;
+        Ok((common, kind))
+    }
+
+    /// A typing error of step 2 as a validation error at its key; `required_for` says
+    /// whose key a missing one is.
+    fn located(&self, e: KeyError, prefix: &str, required_for: &str) -> ValidationError {
+        let path = e.path(prefix);
+        match &e.what {
+            // Step 1 let only keys of some kind through: this one is another kind's.
+            What::Unknown { key, .. } if e.at_top() => ValidationError::new(
+                join_key(&path, key),
+                format!(
+                    "`{key}` does not apply to kind = \"{}\", whose keys are {}",
+                    self.kind.as_str(),
+                    quoted(self.kind.keys())
+                ),
             ),
-            (
-                "moment_coefficient_m",
-                self.moment_coefficient_m.is_some(),
-                ROTOR,
+            What::Unknown { key, .. } => {
+                ValidationError::new(join_key(&path, key), explain(&e.to_string()))
+            }
+            What::Missing(key) if e.at_top() => ValidationError::new(
+                join_key(&path, key),
+                format!("missing key `{key}`, required for {required_for}"),
             ),
-            (
-                "time_constant_up_s",
-                self.time_constant_up_s.is_some(),
-                ROTOR,
+            What::Missing(key) => ValidationError::new(
+                join_key(&path, key),
+                format!("missing required key `{key}` in table `{path}`"),
             ),
-            (
-                "time_constant_down_s",
-                self.time_constant_down_s.is_some(),
-                ROTOR,
-            ),
-            (
-                "rotor_drag_coefficient",
-                self.rotor_drag_coefficient.is_some(),
-                ROTOR,
-            ),
-            (
-                "rolling_moment_coefficient",
-                self.rolling_moment_coefficient.is_some(),
-                ROTOR,
-            ),
-            (
-                "max_speed_radps",
-                self.max_speed_radps.is_some(),
-                ROTOR | PROPELLER,
-            ),
-            (
-                "idle_speed_radps",
-                self.idle_speed_radps.is_some(),
-                ROTOR | PROPELLER,
-            ),
-            (
-                "rotor_inertia_kgm2",
-                self.rotor_inertia_kgm2.is_some(),
-                ROTOR | PROPELLER | ELECTRIC,
-            ),
-            (
-                "diameter_m",
-                self.diameter_m.is_some(),
-                PROPELLER | ELECTRIC,
-            ),
-            ("ct", self.ct.is_some(), PROPELLER),
-            ("cp", self.cp.is_some(), PROPELLER),
-            (
-                "time_constant_s",
-                self.time_constant_s.is_some(),
-                PROPELLER | ELECTRIC | JET,
-            ),
-            ("max_power_w", self.max_power_w.is_some(), PROPELLER),
-            ("power_curve", self.power_curve.is_some(), PROPELLER),
-            (
-                "idle_power_fraction",
-                self.idle_power_fraction.is_some(),
-                PROPELLER,
-            ),
-            ("throttle_curve", self.throttle_curve.is_some(), PROPELLER),
-            ("max_torque_nm", self.max_torque_nm.is_some(), PROPELLER),
-            ("kv_rpm_per_volt", self.kv_rpm_per_volt.is_some(), ELECTRIC),
-            ("kq_nm_per_a", self.kq_nm_per_a.is_some(), ELECTRIC),
-            ("resistance_ohm", self.resistance_ohm.is_some(), ELECTRIC),
-            (
-                "no_load_current_a",
-                self.no_load_current_a.is_some(),
-                ELECTRIC,
-            ),
-            ("max_voltage_v", self.max_voltage_v.is_some(), ELECTRIC),
-            ("ct_polynomial", self.ct_polynomial.is_some(), ELECTRIC),
-            ("cq_polynomial", self.cq_polynomial.is_some(), ELECTRIC),
-            ("static_thrust_n", self.static_thrust_n.is_some(), JET),
-            ("lapse_exponent", self.lapse_exponent.is_some(), JET),
-            ("density_ref_kgpm3", self.density_ref_kgpm3.is_some(), JET),
-            ("ceiling_altitude_m", self.ceiling_altitude_m.is_some(), JET),
-            ("ceiling_decay_m", self.ceiling_decay_m.is_some(), JET),
-        ]
+            What::Invalid(message) => ValidationError::new(path, explain(message)),
+        }
+    }
+}
+
+/// `` `a`, `b`, `c` ``.
+fn quoted(keys: impl Iterator<Item = &'static str>) -> String {
+    keys.map(|k| format!("`{k}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Step 1 (module documentation): `kind`, and every other key kept as written.
+impl<'de> Deserialize<'de> for PropulsorConfig {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        deserializer.deserialize_map(EntryVisitor)
+    }
+}
+
+struct EntryVisitor;
+
+impl<'de> Visitor<'de> for EntryVisitor {
+    type Value = PropulsorConfig;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a table")
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<PropulsorConfig, A::Error> {
+        let mut kind = None;
+        let mut keys = Vec::new();
+        while let Some(key) = map.next_key_seed(KnownKey(kind))? {
+            if key == "kind" {
+                if kind.is_some() {
+                    return Err(de::Error::duplicate_field("kind"));
+                }
+                kind = Some(map.next_value()?);
+            } else {
+                keys.push((key, map.next_value()?));
+            }
+        }
+        let kind = kind.ok_or_else(|| de::Error::missing_field("kind"))?;
+        Ok(PropulsorConfig { kind, keys })
+    }
+}
+
+/// A key of some kind; an error otherwise (raised while the key is read, so that the
+/// file's parser puts it at the key), listing the keys of the entry's kind if it is known
+/// by then, else those of every kind.
+struct KnownKey(Option<PropulsorKind>);
+
+impl<'de> DeserializeSeed<'de> for KnownKey {
+    type Value = String;
+
+    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> Result<String, D::Error> {
+        let key = String::deserialize(deserializer)?;
+        let mut every_kind = PropulsorKind::ALL.iter().flat_map(|kind| kind.keys());
+        if every_kind.any(|k| k == key) {
+            return Ok(key);
+        }
+        let expected = match self.0 {
+            Some(kind) => quoted(kind.keys()),
+            None => {
+                let mut keys: Vec<&'static str> = Vec::new();
+                for k in PropulsorKind::ALL.iter().flat_map(|kind| kind.keys()) {
+                    if !keys.contains(&k) {
+                        keys.push(k);
+                    }
+                }
+                quoted(keys.into_iter())
+            }
+        };
+        Err(de::Error::custom(format!(
+            "unknown field `{key}`, expected one of {expected}"
+        )))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An entry of `text` (the keys of one `[[propulsors]]` table) read as the airframe
+    /// file reads it, then typed as entry 0.
+    fn typed_entry(text: &str) -> Result<(CommonConfig, KindConfig), String> {
+        #[derive(Deserialize)]
+        struct File {
+            propulsors: Vec<PropulsorConfig>,
+        }
+        let text = format!("[[propulsors]]\n{text}");
+        let file: File =
+            crate::config::from_str("t.toml", &text).map_err(|e| format!("read: {e}"))?;
+        file.propulsors[0]
+            .typed("propulsors[0]")
+            .map_err(|e| format!("typed: {}: {}", e.key_path, e.message))
+    }
+
+    const JET: &str = "kind = \"jet\"\nname = \"j\"\nchannel = 2\nposition_m = [0.0, 0.0, 0.0]\n\
+                       axis = [1.0, 0.0, 0.0]\nstatic_thrust_n = 1000.0\ntime_constant_s = 1.0\n";
+
+    #[test]
+    fn every_kind_has_kind_and_the_common_keys_first_and_no_key_twice() {
+        for kind in PropulsorKind::ALL {
+            let keys: Vec<_> = kind.keys().collect();
+            assert_eq!(keys[..5], ["kind", "name", "channel", "position_m", "axis"]);
+            for (i, k) in keys.iter().enumerate() {
+                assert!(!keys[..i].contains(k), "{k} twice in {}", kind.as_str());
+            }
+        }
+        assert!(PropulsorKind::Jet.keys().all(|k| k != "spin"));
+        assert!(PropulsorKind::Rotor.keys().any(|k| k == "spin"));
+    }
+
+    #[test]
+    fn an_entry_is_typed_by_its_kind_with_the_defaults_of_its_struct() {
+        let (common, kind) = typed_entry(JET).unwrap();
+        assert_eq!((common.name.as_str(), common.channel), ("j", 2));
+        let KindConfig::Jet(jet) = kind else {
+            panic!("{kind:?}")
+        };
+        assert_eq!(jet.lapse_exponent, 0.7);
+        assert_eq!(jet.ceiling_altitude_m, None);
+    }
+
+    #[test]
+    fn a_key_of_no_kind_is_rejected_while_reading_at_its_line() {
+        let err = typed_entry(&format!("{JET}thrust_lbf = 2.0\n")).unwrap_err();
+        assert!(
+            err.starts_with("read: t.toml:9:1: propulsors[0].thrust_lbf: unknown field"),
+            "{err}"
+        );
+        assert!(err.contains("`static_thrust_n`, `lapse_exponent`"), "{err}");
+    }
+
+    #[test]
+    fn a_key_of_another_kind_is_rejected_when_typed_naming_the_kinds_keys() {
+        let err = typed_entry(&format!("{JET}diameter_m = 0.3\n")).unwrap_err();
+        assert!(
+            err.starts_with("typed: propulsors[0].diameter_m: `diameter_m` does not apply"),
+            "{err}"
+        );
+        assert!(
+            err.ends_with("`ceiling_altitude_m`, `ceiling_decay_m`"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn missing_and_mistyped_keys_are_named_when_typed() {
+        let err = typed_entry(&JET.replace("name = \"j\"\n", "")).unwrap_err();
+        assert_eq!(
+            err,
+            "typed: propulsors[0].name: missing key `name`, required for every propulsor"
+        );
+        let err = typed_entry(&JET.replace("channel = 2", "channel = 2.5")).unwrap_err();
+        assert_eq!(
+            err,
+            "typed: propulsors[0].channel: invalid type: floating point `2.5`, expected usize"
+        );
     }
 }

@@ -13,12 +13,43 @@
 //! The current is `i = Q / KQ + i0`. Disarmed, the motor is braked and produces nothing;
 //! armed at zero throttle it windmills as the book's model says.
 //!
-//! Owns [`ElectricProp`]; uses the shared [`super::Load`] / [`super::Flow`] of the
-//! dispatch.
+//! Owns [`ElectricPropConfig`], its keys, and [`ElectricProp`]; uses the checks of
+//! [`super::validate`] and the shared [`super::Load`] / [`super::Flow`] of the dispatch.
 
+use super::config::Spin;
+use super::validate::{finite, non_negative, positive};
 use super::{Flow, Load, PropulsorState, Shaft};
+use crate::config::ValidationError;
 use crate::frames::Vec3;
+use serde::Deserialize;
 use std::f64::consts::PI;
+
+/// The keys of `kind = "electric_prop"` besides the common ones (module documentation).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ElectricPropConfig {
+    pub spin: Spin,
+    pub diameter_m: f64,
+    /// Motor speed constant KV from the datasheet, rpm/V.
+    pub kv_rpm_per_volt: f64,
+    /// Torque constant KQ, N m/A; default 60 / (2 pi KV), the SI back-emf constant.
+    pub kq_nm_per_a: Option<f64>,
+    /// Motor winding resistance R, ohm.
+    pub resistance_ohm: f64,
+    /// No-load current i0, A.
+    pub no_load_current_a: f64,
+    /// Voltage at throttle 1, V.
+    pub max_voltage_v: f64,
+    /// [C_T0, C_T1, C_T2]: C_T = C_T0 + C_T1 J + C_T2 J^2.
+    pub ct_polynomial: [f64; 3],
+    /// [C_Q0, C_Q1, C_Q2]: C_Q = C_Q0 + C_Q1 J + C_Q2 J^2.
+    pub cq_polynomial: [f64; 3],
+    /// Lag of the throttle (voltage), s; 0 = none, as the book.
+    pub time_constant_s: f64,
+    /// Rotor inertia about its spin axis, kg m^2; default 0.
+    #[serde(default)]
+    pub rotor_inertia_kgm2: f64,
+}
 
 /// A validated motor and propeller.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,6 +75,40 @@ pub(super) struct ElectricProp {
 }
 
 impl ElectricProp {
+    /// Validate the keys of entry `prefix`: KV, KQ, D, R, V_max and C_Q0 > 0; i0, the lag
+    /// and the inertia >= 0; every polynomial coefficient finite.
+    pub(super) fn build(
+        cfg: &ElectricPropConfig,
+        prefix: &str,
+    ) -> Result<ElectricProp, ValidationError> {
+        let k = |key: &str| format!("{prefix}.{key}");
+        let kv = positive(k("kv_rpm_per_volt"), cfg.kv_rpm_per_volt)?;
+        let kq = match cfg.kq_nm_per_a {
+            Some(v) => positive(k("kq_nm_per_a"), v)?,
+            None => 60.0 / (2.0 * PI * kv),
+        };
+        let (ct, cq) = (cfg.ct_polynomial, cfg.cq_polynomial);
+        for (j, v) in ct.iter().enumerate() {
+            finite(format!("{prefix}.ct_polynomial[{j}]"), *v)?;
+        }
+        for (j, v) in cq.iter().enumerate() {
+            finite(format!("{prefix}.cq_polynomial[{j}]"), *v)?;
+        }
+        positive(format!("{prefix}.cq_polynomial[0]"), cq[0])?;
+        Ok(ElectricProp {
+            spin: cfg.spin.sign(),
+            diameter_m: positive(k("diameter_m"), cfg.diameter_m)?,
+            kq,
+            resistance_ohm: positive(k("resistance_ohm"), cfg.resistance_ohm)?,
+            i0: non_negative(k("no_load_current_a"), cfg.no_load_current_a)?,
+            v_max: positive(k("max_voltage_v"), cfg.max_voltage_v)?,
+            ct,
+            cq,
+            tau: non_negative(k("time_constant_s"), cfg.time_constant_s)?,
+            inertia: non_negative(k("rotor_inertia_kgm2"), cfg.rotor_inertia_kgm2)?,
+        })
+    }
+
     /// Thrust, torque, speed and current at the lagged throttle of `state` in `flow`;
     /// nothing while disarmed (module documentation).
     #[inline]

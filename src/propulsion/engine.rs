@@ -15,15 +15,37 @@
 //! the optional torque limit (an electric motor's current-limited stall torque) keeps it
 //! finite at `w = 0`. The engine never brakes (`Q_e >= 0`).
 //!
-//! Owns [`Engine`] and the validation of a power-mode propeller's keys; uses
-//! [`super::table`], the checks of [`super::validate`] and
+//! Owns [`Engine`], the shapes of its curves and the validation of a power-mode
+//! propeller's keys; uses [`super::table`], the checks of [`super::validate`] and
 //! [`crate::config::ValidationError`].
 
-use super::config::PropulsorConfig;
-use super::propeller::Drive;
+use super::propeller::{Drive, PropellerConfig};
 use super::table::Table;
 use super::validate::{non_negative, positive};
 use crate::config::ValidationError;
+use serde::Deserialize;
+
+/// A propeller's full-command shaft power over its speed,
+/// `{ speed_radps = [...], value_w = [...] }`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PowerCurveConfig {
+    /// Shaft speeds, rad/s, strictly increasing, >= 0.
+    pub speed_radps: Vec<f64>,
+    /// Shaft power at command 1, W, >= 0.
+    pub value_w: Vec<f64>,
+}
+
+/// The fraction of the full-command power over the command,
+/// `{ command = [...], value = [...] }`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThrottleCurveConfig {
+    /// Normalised commands, strictly increasing (0..1 is what the actuators send).
+    pub command: Vec<f64>,
+    /// Fraction of the full-command power, >= 0.
+    pub value: Vec<f64>,
+}
 
 /// The engine of a power-mode propeller (module documentation).
 #[derive(Clone, Debug, PartialEq)]
@@ -98,7 +120,7 @@ impl Engine {
 /// some power > 0; `idle_power_fraction` in 0..1; `throttle_curve` values >= 0; `max_torque_nm` > 0;
 /// `rotor_inertia_kgm2` given and > 0; CP(0) > 0; no speed-command keys.
 pub(super) fn power_drive(
-    cfg: &PropulsorConfig,
+    cfg: &PropellerConfig,
     prefix: &str,
     cp: &Table,
 ) -> Result<(Drive, f64), ValidationError> {

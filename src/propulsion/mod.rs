@@ -7,12 +7,13 @@
 //! | module | owns |
 //! |---|---|
 //! | this one | [`Propulsor`], its flight condition, state and output, the dispatch to the models, the reaction, gyroscopic and spin-up moments every shaft adds |
-//! | [`config`] | the `[[propulsors]]` entries as written |
-//! | `rotor` | `kind = "rotor"`: Gazebo's multicopter motor model with the density ratio |
-//! | `propeller` | `kind = "propeller"`: CT(J), CP(J) tables |
-//! | `engine`, `shaft` | a propeller driven by shaft power: the engine's torque, the shaft equation and its equilibrium |
-//! | `electric_prop` | `kind = "electric_prop"`: Beard & McLain's DC motor and propeller |
-//! | `jet` | `kind = "jet"`: Stengel's FLIGHT thrust with its density lapse and ceiling |
+//! | [`config`] | the `[[propulsors]]` entries as written: the format, `kind`, the common keys, how an entry's keys are read and typed |
+//! | `keys` | typing the written keys by a struct, each error under its key path; the structs' lists of keys |
+//! | `rotor` | `kind = "rotor"`, its keys: Gazebo's multicopter motor model with the density ratio |
+//! | `propeller` | `kind = "propeller"`, its keys: CT(J), CP(J) tables, a speed command or an engine |
+//! | `engine`, `shaft` | a propeller driven by shaft power: the engine's torque and its keys, the shaft equation and its equilibrium |
+//! | `electric_prop` | `kind = "electric_prop"`, its keys: Beard & McLain's DC motor and propeller |
+//! | `jet` | `kind = "jet"`, its keys: Stengel's FLIGHT thrust with its density lapse and ceiling |
 //! | `lag` | the speed command and first-order lag of rotors and speed-commanded propellers |
 //! | `table`, `roots`, `validate` | piecewise-linear tables, the shaft solves' root finders, the checks of single values |
 //!
@@ -75,6 +76,7 @@ pub mod config;
 mod electric_prop;
 mod engine;
 mod jet;
+mod keys;
 mod lag;
 mod propeller;
 mod roots;
@@ -83,26 +85,23 @@ mod shaft;
 mod table;
 mod validate;
 
-pub use config::{
-    AdvanceRatioTableConfig, PowerCurveConfig, PropulsorConfig, PropulsorKind, Spin,
-    ThrottleCurveConfig,
-};
+pub use config::{CommonConfig, KindConfig, PropulsorConfig, PropulsorKind, Spin};
+pub use electric_prop::ElectricPropConfig;
+pub use engine::{PowerCurveConfig, ThrottleCurveConfig};
+pub use jet::JetConfig;
+pub use propeller::{AdvanceRatioTableConfig, PropellerConfig};
+pub use rotor::RotorConfig;
 
 use crate::atmosphere::us1976::RHO0_KGPM3;
 use crate::config::ValidationError;
 use crate::dynamics::Wrench;
 use crate::frames::Vec3;
-use config::{DEFAULT_CEILING_DECAY_M, DEFAULT_DENSITY_REF_KGPM3, DEFAULT_LAPSE_EXPONENT};
 use electric_prop::ElectricProp;
 use engine::Engine;
-use engine::power_drive;
 use jet::Jet;
-use lag::speed_lag;
 use propeller::{Drive, Propeller};
 use rotor::Rotor;
-use std::f64::consts::PI;
-use table::Table;
-use validate::{axis, channel, finite, non_negative, positive, vector};
+use validate::{axis, channel, vector};
 
 /// Reference density of a quasi-static state's `value`, kg/m^3 (US-1976 sea level).
 const REFERENCE_DENSITY_KGPM3: f64 = RHO0_KGPM3;
@@ -218,223 +217,58 @@ struct Shaft {
 /// Build every `[[propulsors]]` entry; errors name `propulsors[i].key`. Names must be unique
 /// (they label logs).
 pub fn build_propulsors(configs: &[PropulsorConfig]) -> Result<Vec<Propulsor>, ValidationError> {
-    let mut out = Vec::with_capacity(configs.len());
+    let mut out: Vec<Propulsor> = Vec::with_capacity(configs.len());
     for (i, cfg) in configs.iter().enumerate() {
-        if configs[..i].iter().any(|c| c.name == cfg.name) {
+        let prefix = format!("{}[{i}]", PropulsorConfig::ARRAY);
+        let (common, kind) = cfg.typed(&prefix)?;
+        if out.iter().any(|p| p.name == common.name) {
             return Err(ValidationError::new(
-                format!("{}[{i}].name", PropulsorConfig::ARRAY),
-                format!("duplicate propulsor name `{}`", cfg.name),
+                format!("{prefix}.name"),
+                format!("duplicate propulsor name `{}`", common.name),
             ));
         }
-        out.push(Propulsor::from_config(cfg, i)?);
+        out.push(Propulsor::build(&common, &kind, &prefix)?);
     }
     Ok(out)
-}
-
-/// A required key of the entry's kind.
-fn required<T: Copy>(
-    prefix: &str,
-    key: &str,
-    kind: PropulsorKind,
-    v: Option<T>,
-) -> Result<T, ValidationError> {
-    v.ok_or_else(|| {
-        ValidationError::new(
-            format!("{prefix}.{key}"),
-            format!(
-                "missing key `{key}`, required for kind = \"{}\"",
-                kind.as_str()
-            ),
-        )
-    })
 }
 
 impl Propulsor {
     /// Validate one entry; `index` is its place in `[[propulsors]]`, so errors name
     /// `propulsors[index].key`.
     ///
-    /// Rules: the keys the kind requires are present and no key of another kind is given;
-    /// channel 0..15; position finite; axis finite and non-zero; kF, max speed, D, KV, KQ,
-    /// R, V_max, C_Q0, rho0 and the ceiling decay finite and > 0; kM, idle speed (<= max
-    /// speed), time constants, drag and rolling coefficients, inertia, i0, static thrust
-    /// and the lapse exponent finite and >= 0; polynomial coefficients and the ceiling
-    /// finite; tables with >= 1 point, as many values as breakpoints, all finite, strictly
-    /// increasing J. A power-mode propeller: see `power_drive` for its rules; its
-    /// speed-command keys, and a speed-command propeller's engine keys, are errors.
+    /// Rules: the entry's keys are those of its kind, typed by its structs
+    /// ([`PropulsorConfig::typed`]); channel 0..15; position finite; axis finite and
+    /// non-zero; then each kind's own (its `build`: kF, max speed, D, KV, KQ, R, V_max,
+    /// C_Q0, rho0 and the ceiling decay finite and > 0; kM, idle speed (<= max speed),
+    /// time constants, drag and rolling coefficients, inertia, i0, static thrust and the
+    /// lapse exponent finite and >= 0; polynomial coefficients and the ceiling finite;
+    /// tables with >= 1 point, as many values as breakpoints, all finite, strictly
+    /// increasing J; a power-mode propeller's engine, its speed-command keys, and a
+    /// speed-command propeller's engine keys, are errors).
     pub fn from_config(cfg: &PropulsorConfig, index: usize) -> Result<Propulsor, ValidationError> {
-        let p = format!("{}[{index}]", PropulsorConfig::ARRAY);
-        let k = |key: &str| format!("{p}.{key}");
-        let kind = cfg.kind;
-        for (key, given, kinds) in cfg.kind_keys() {
-            if given && kinds & kind.bit() == 0 {
-                return Err(ValidationError::new(
-                    k(key),
-                    format!("`{key}` does not apply to kind = \"{}\"", kind.as_str()),
-                ));
-            }
-        }
-        let req = |key: &str, v: Option<f64>| required(&p, key, kind, v);
+        let prefix = format!("{}[{index}]", PropulsorConfig::ARRAY);
+        let (common, kind) = cfg.typed(&prefix)?;
+        Propulsor::build(&common, &kind, &prefix)
+    }
+
+    /// The propulsor of entry `prefix`, typed.
+    fn build(
+        common: &CommonConfig,
+        kind: &KindConfig,
+        prefix: &str,
+    ) -> Result<Propulsor, ValidationError> {
+        let k = |key: &str| format!("{prefix}.{key}");
         let model = match kind {
-            PropulsorKind::Rotor => Model::Rotor(Rotor {
-                spin: required(&p, "spin", kind, cfg.spin)?.sign(),
-                kf: positive(
-                    k("thrust_coefficient_n_per_rad2ps2"),
-                    req(
-                        "thrust_coefficient_n_per_rad2ps2",
-                        cfg.thrust_coefficient_n_per_rad2ps2,
-                    )?,
-                )?,
-                km: non_negative(
-                    k("moment_coefficient_m"),
-                    req("moment_coefficient_m", cfg.moment_coefficient_m)?,
-                )?,
-                lag: speed_lag(
-                    &p,
-                    req("max_speed_radps", cfg.max_speed_radps)?,
-                    cfg.idle_speed_radps.unwrap_or(0.0),
-                    (
-                        "time_constant_up_s",
-                        req("time_constant_up_s", cfg.time_constant_up_s)?,
-                    ),
-                    (
-                        "time_constant_down_s",
-                        req("time_constant_down_s", cfg.time_constant_down_s)?,
-                    ),
-                )?,
-                drag: non_negative(
-                    k("rotor_drag_coefficient"),
-                    cfg.rotor_drag_coefficient.unwrap_or(0.0),
-                )?,
-                rolling: non_negative(
-                    k("rolling_moment_coefficient"),
-                    cfg.rolling_moment_coefficient.unwrap_or(0.0),
-                )?,
-                inertia: non_negative(
-                    k("rotor_inertia_kgm2"),
-                    cfg.rotor_inertia_kgm2.unwrap_or(0.0),
-                )?,
-            }),
-            PropulsorKind::Propeller => {
-                let spin = required(&p, "spin", kind, cfg.spin)?.sign();
-                let diameter_m = positive(k("diameter_m"), req("diameter_m", cfg.diameter_m)?)?;
-                let ct = Table::build(required(&p, "ct", kind, cfg.ct.as_ref())?, &k("ct"))?;
-                let cp = Table::build(required(&p, "cp", kind, cfg.cp.as_ref())?, &k("cp"))?;
-                let (drive, inertia) = if cfg.max_power_w.is_some() || cfg.power_curve.is_some() {
-                    power_drive(cfg, &p, &cp)?
-                } else {
-                    for (key, given) in [
-                        ("idle_power_fraction", cfg.idle_power_fraction.is_some()),
-                        ("throttle_curve", cfg.throttle_curve.is_some()),
-                        ("max_torque_nm", cfg.max_torque_nm.is_some()),
-                    ] {
-                        if given {
-                            return Err(ValidationError::new(
-                                k(key),
-                                format!(
-                                    "`{key}` belongs to a power-driven propeller: give \
-                                     max_power_w or power_curve"
-                                ),
-                            ));
-                        }
-                    }
-                    let tau = req("time_constant_s", cfg.time_constant_s)?;
-                    let lag = speed_lag(
-                        &p,
-                        req("max_speed_radps", cfg.max_speed_radps)?,
-                        cfg.idle_speed_radps.unwrap_or(0.0),
-                        ("time_constant_s", tau),
-                        ("time_constant_s", tau),
-                    )?;
-                    let inertia = non_negative(
-                        k("rotor_inertia_kgm2"),
-                        cfg.rotor_inertia_kgm2.unwrap_or(0.0),
-                    )?;
-                    (Drive::Speed(lag), inertia)
-                };
-                Model::Propeller(Propeller {
-                    spin,
-                    diameter_m,
-                    ct,
-                    cp,
-                    drive,
-                    inertia,
-                })
-            }
-            PropulsorKind::ElectricProp => {
-                let kv = positive(
-                    k("kv_rpm_per_volt"),
-                    req("kv_rpm_per_volt", cfg.kv_rpm_per_volt)?,
-                )?;
-                let kq = match cfg.kq_nm_per_a {
-                    Some(v) => positive(k("kq_nm_per_a"), v)?,
-                    None => 60.0 / (2.0 * PI * kv),
-                };
-                let ct = required(&p, "ct_polynomial", kind, cfg.ct_polynomial)?;
-                let cq = required(&p, "cq_polynomial", kind, cfg.cq_polynomial)?;
-                for (j, v) in ct.iter().enumerate() {
-                    finite(format!("{p}.ct_polynomial[{j}]"), *v)?;
-                }
-                for (j, v) in cq.iter().enumerate() {
-                    finite(format!("{p}.cq_polynomial[{j}]"), *v)?;
-                }
-                positive(format!("{p}.cq_polynomial[0]"), cq[0])?;
-                Model::ElectricProp(ElectricProp {
-                    spin: required(&p, "spin", kind, cfg.spin)?.sign(),
-                    diameter_m: positive(k("diameter_m"), req("diameter_m", cfg.diameter_m)?)?,
-                    kq,
-                    resistance_ohm: positive(
-                        k("resistance_ohm"),
-                        req("resistance_ohm", cfg.resistance_ohm)?,
-                    )?,
-                    i0: non_negative(
-                        k("no_load_current_a"),
-                        req("no_load_current_a", cfg.no_load_current_a)?,
-                    )?,
-                    v_max: positive(k("max_voltage_v"), req("max_voltage_v", cfg.max_voltage_v)?)?,
-                    ct,
-                    cq,
-                    tau: non_negative(
-                        k("time_constant_s"),
-                        req("time_constant_s", cfg.time_constant_s)?,
-                    )?,
-                    inertia: non_negative(
-                        k("rotor_inertia_kgm2"),
-                        cfg.rotor_inertia_kgm2.unwrap_or(0.0),
-                    )?,
-                })
-            }
-            PropulsorKind::Jet => Model::Jet(Jet {
-                static_thrust_n: non_negative(
-                    k("static_thrust_n"),
-                    req("static_thrust_n", cfg.static_thrust_n)?,
-                )?,
-                lapse_exponent: non_negative(
-                    k("lapse_exponent"),
-                    cfg.lapse_exponent.unwrap_or(DEFAULT_LAPSE_EXPONENT),
-                )?,
-                density_ref: positive(
-                    k("density_ref_kgpm3"),
-                    cfg.density_ref_kgpm3.unwrap_or(DEFAULT_DENSITY_REF_KGPM3),
-                )?,
-                tau: non_negative(
-                    k("time_constant_s"),
-                    req("time_constant_s", cfg.time_constant_s)?,
-                )?,
-                ceiling_m: cfg
-                    .ceiling_altitude_m
-                    .map(|h| finite(k("ceiling_altitude_m"), h))
-                    .transpose()?,
-                ceiling_decay_m: positive(
-                    k("ceiling_decay_m"),
-                    cfg.ceiling_decay_m.unwrap_or(DEFAULT_CEILING_DECAY_M),
-                )?,
-            }),
+            KindConfig::Rotor(c) => Model::Rotor(Rotor::build(c, prefix)?),
+            KindConfig::Propeller(c) => Model::Propeller(Propeller::build(c, prefix)?),
+            KindConfig::ElectricProp(c) => Model::ElectricProp(ElectricProp::build(c, prefix)?),
+            KindConfig::Jet(c) => Model::Jet(Jet::build(c, prefix)?),
         };
         Ok(Propulsor {
-            name: cfg.name.clone(),
-            channel: channel(k("channel"), cfg.channel)?,
-            position_b: vector(k("position_m"), cfg.position_m)?,
-            axis_b: axis(k("axis"), cfg.axis)?,
+            name: common.name.clone(),
+            channel: channel(k("channel"), common.channel)?,
+            position_b: vector(k("position_m"), common.position_m)?,
+            axis_b: axis(k("axis"), common.axis)?,
             model,
         })
     }

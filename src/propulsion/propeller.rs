@@ -8,18 +8,71 @@
 //! or, when `max_power_w` or `power_curve` is given, by an engine's shaft power ("power
 //! mode": [`super::engine`] for the engine, [`super::shaft`] for the shaft equation).
 //!
-//! Owns [`Propeller`] and its aerodynamics; uses [`super::table`], [`super::lag`],
-//! [`super::engine`] and the shared [`super::Load`] / [`super::Flow`] of the dispatch.
+//! Owns [`PropellerConfig`], the propeller's keys, and [`Propeller`] with its
+//! aerodynamics; uses [`super::table`], [`super::lag`], [`super::engine`], the checks of
+//! [`super::validate`] and the shared [`super::Load`] / [`super::Flow`] of the dispatch.
 
-use super::engine::Engine;
-use super::lag::SpeedLag;
+use super::config::Spin;
+use super::engine::{Engine, PowerCurveConfig, ThrottleCurveConfig, power_drive};
+use super::lag::{SpeedLag, speed_lag};
 use super::table::Table;
+use super::validate::{non_negative, positive};
 use super::{Flow, Load, PropulsorState, Shaft};
+use crate::config::ValidationError;
 use crate::frames::Vec3;
+use serde::Deserialize;
 use std::f64::consts::PI;
 
 /// Below this rotation rate (rev/s) a propeller produces nothing (J is undefined).
 const MIN_REV_PER_S: f64 = 1e-9;
+
+/// A coefficient over the advance ratio, `{ j = [...], value = [...] }`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdvanceRatioTableConfig {
+    /// Advance ratios J = V / (n D), strictly increasing.
+    pub j: Vec<f64>,
+    pub value: Vec<f64>,
+}
+
+/// The keys of `kind = "propeller"` besides the common ones (module documentation). The
+/// drive is a speed command (`max_speed_radps`, `time_constant_s`) unless `max_power_w` or
+/// `power_curve` is given (power mode: the shaft power of an engine); the keys of the other
+/// drive are errors.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PropellerConfig {
+    pub spin: Spin,
+    pub diameter_m: f64,
+    /// Thrust coefficient over the advance ratio.
+    pub ct: AdvanceRatioTableConfig,
+    /// Power coefficient over the advance ratio.
+    pub cp: AdvanceRatioTableConfig,
+    /// Speed command: speed at command 1, rad/s (required).
+    pub max_speed_radps: Option<f64>,
+    /// Speed command: speed when armed at command 0, rad/s; default 0.
+    pub idle_speed_radps: Option<f64>,
+    /// Speed command: lag of the speed, s (required); 0 = none.
+    pub time_constant_s: Option<f64>,
+    /// Propeller (and engine) inertia about the spin axis, kg m^2: default 0 with a speed
+    /// command, required (> 0) in power mode.
+    pub rotor_inertia_kgm2: Option<f64>,
+    /// Power mode: shaft power at command 1, W, the same at every speed (this or
+    /// `power_curve` selects the power mode).
+    pub max_power_w: Option<f64>,
+    /// Power mode: shaft power at command 1 over the shaft speed (this or `max_power_w`
+    /// selects the power mode).
+    pub power_curve: Option<PowerCurveConfig>,
+    /// Power mode: fraction of the full-command power at command 0 when armed, 0..1;
+    /// default 0.
+    pub idle_power_fraction: Option<f64>,
+    /// Power mode: fraction of the full-command power over the command; default the
+    /// command itself.
+    pub throttle_curve: Option<ThrottleCurveConfig>,
+    /// Power mode: engine torque limit, N m (an electric motor's current-limited stall
+    /// torque); default none besides the 1 rad/s floor.
+    pub max_torque_nm: Option<f64>,
+}
 
 /// A validated propeller.
 #[derive(Clone, Debug, PartialEq)]
@@ -44,6 +97,70 @@ pub(super) enum Drive {
 }
 
 impl Propeller {
+    /// Validate the keys of entry `prefix`: D > 0; the tables as [`Table::from_points`]
+    /// checks them; a speed command's lag as [`speed_lag`] checks it and its inertia >= 0,
+    /// or the engine as [`power_drive`] checks it; no key of the other drive.
+    pub(super) fn build(cfg: &PropellerConfig, prefix: &str) -> Result<Propeller, ValidationError> {
+        let k = |key: &str| format!("{prefix}.{key}");
+        let table = |t: &AdvanceRatioTableConfig, key: &str| {
+            Table::from_points(&t.j, &t.value, &k(key), ("j", "value"))
+        };
+        let diameter_m = positive(k("diameter_m"), cfg.diameter_m)?;
+        let ct = table(&cfg.ct, "ct")?;
+        let cp = table(&cfg.cp, "cp")?;
+        let (drive, inertia) = if cfg.max_power_w.is_some() || cfg.power_curve.is_some() {
+            power_drive(cfg, prefix, &cp)?
+        } else {
+            for (key, given) in [
+                ("idle_power_fraction", cfg.idle_power_fraction.is_some()),
+                ("throttle_curve", cfg.throttle_curve.is_some()),
+                ("max_torque_nm", cfg.max_torque_nm.is_some()),
+            ] {
+                if given {
+                    return Err(ValidationError::new(
+                        k(key),
+                        format!(
+                            "`{key}` belongs to a power-driven propeller: give max_power_w or \
+                             power_curve"
+                        ),
+                    ));
+                }
+            }
+            let required = |key: &str, v: Option<f64>| {
+                v.ok_or_else(|| {
+                    ValidationError::new(
+                        k(key),
+                        format!(
+                            "missing key `{key}`, required for kind = \"propeller\" unless \
+                             max_power_w or power_curve is given"
+                        ),
+                    )
+                })
+            };
+            let tau = required("time_constant_s", cfg.time_constant_s)?;
+            let lag = speed_lag(
+                prefix,
+                required("max_speed_radps", cfg.max_speed_radps)?,
+                cfg.idle_speed_radps.unwrap_or(0.0),
+                ("time_constant_s", tau),
+                ("time_constant_s", tau),
+            )?;
+            let inertia = non_negative(
+                k("rotor_inertia_kgm2"),
+                cfg.rotor_inertia_kgm2.unwrap_or(0.0),
+            )?;
+            (Drive::Speed(lag), inertia)
+        };
+        Ok(Propeller {
+            spin: cfg.spin.sign(),
+            diameter_m,
+            ct,
+            cp,
+            drive,
+            inertia,
+        })
+    }
+
     /// Thrust and aerodynamic shaft torque at speed `w` (rad/s) and axial inflow `v`
     /// (module documentation); zero below `n = 1e-9` rev/s.
     #[inline]

@@ -15,12 +15,47 @@
 //! Gazebo's ad-hoc linear fade of thrust to zero at 25 m/s of axial speed is not
 //! modelled. The speed follows its command with the lag of [`super::lag`].
 //!
-//! Owns [`Rotor`]; uses the US-1976 sea-level density, [`super::lag`] and the shared
+//! Owns [`RotorConfig`], the rotor's keys, and [`Rotor`]; uses the US-1976 sea-level
+//! density, [`super::lag`], the checks of [`super::validate`] and the shared
 //! [`super::Load`] / [`super::Flow`] of the dispatch.
 
-use super::lag::SpeedLag;
+use super::config::Spin;
+use super::lag::{SpeedLag, speed_lag};
+use super::validate::{non_negative, positive};
 use super::{Flow, Load, PropulsorState, Shaft};
 use crate::atmosphere::us1976::RHO0_KGPM3;
+use crate::config::ValidationError;
+use serde::Deserialize;
+
+/// The keys of `kind = "rotor"` besides the common ones (module documentation).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotorConfig {
+    pub spin: Spin,
+    /// kF, N/(rad/s)^2: `T = kF w^2` at rho0 (Gazebo `motorConstant`).
+    pub thrust_coefficient_n_per_rad2ps2: f64,
+    /// kM, m: reaction torque `Q = kM T` (Gazebo `momentConstant`).
+    pub moment_coefficient_m: f64,
+    /// Speed at command 1, rad/s.
+    pub max_speed_radps: f64,
+    /// Speed when armed at command 0 (Gazebo `zeroPositionArmed`), rad/s; default 0.
+    #[serde(default)]
+    pub idle_speed_radps: f64,
+    /// Lag when speeding up, s (Gazebo `timeConstantUp`).
+    pub time_constant_up_s: f64,
+    /// Lag when slowing down, s (Gazebo `timeConstantDown`).
+    pub time_constant_down_s: f64,
+    /// c_d, N s^2/(rad m): drag `-w c_d v_perp` (Gazebo `rotorDragCoefficient`); default 0.
+    #[serde(default)]
+    pub rotor_drag_coefficient: f64,
+    /// c_r, N s^2/rad: rolling moment `-s w c_r v_perp` (Gazebo
+    /// `rollingMomentCoefficient`, here with the spin sign); default 0.
+    #[serde(default)]
+    pub rolling_moment_coefficient: f64,
+    /// Rotor inertia about its spin axis, kg m^2; default 0.
+    #[serde(default)]
+    pub rotor_inertia_kgm2: f64,
+}
 
 /// A validated rotor.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,6 +76,33 @@ pub(super) struct Rotor {
 }
 
 impl Rotor {
+    /// Validate the keys of entry `prefix`: kF > 0; kM, the drag and rolling coefficients
+    /// and the inertia >= 0; the lag as [`speed_lag`] checks it.
+    pub(super) fn build(cfg: &RotorConfig, prefix: &str) -> Result<Rotor, ValidationError> {
+        let k = |key: &str| format!("{prefix}.{key}");
+        Ok(Rotor {
+            spin: cfg.spin.sign(),
+            kf: positive(
+                k("thrust_coefficient_n_per_rad2ps2"),
+                cfg.thrust_coefficient_n_per_rad2ps2,
+            )?,
+            km: non_negative(k("moment_coefficient_m"), cfg.moment_coefficient_m)?,
+            lag: speed_lag(
+                prefix,
+                cfg.max_speed_radps,
+                cfg.idle_speed_radps,
+                ("time_constant_up_s", cfg.time_constant_up_s),
+                ("time_constant_down_s", cfg.time_constant_down_s),
+            )?,
+            drag: non_negative(k("rotor_drag_coefficient"), cfg.rotor_drag_coefficient)?,
+            rolling: non_negative(
+                k("rolling_moment_coefficient"),
+                cfg.rolling_moment_coefficient,
+            )?,
+            inertia: non_negative(k("rotor_inertia_kgm2"), cfg.rotor_inertia_kgm2)?,
+        })
+    }
+
     /// Thrust, rotor drag and rolling moment at `state` in `flow` (module documentation).
     #[inline]
     pub(super) fn load(&self, state: &PropulsorState, flow: &Flow) -> Load {

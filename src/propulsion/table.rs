@@ -6,7 +6,6 @@
 //!
 //! Owns [`Table`]; uses [`crate::config::ValidationError`] for its build errors.
 
-use super::config::AdvanceRatioTableConfig;
 use crate::config::ValidationError;
 
 /// Piecewise-linear table, held at the end values. Built once.
@@ -17,13 +16,6 @@ pub(super) struct Table {
 }
 
 impl Table {
-    pub(super) fn build(
-        cfg: &AdvanceRatioTableConfig,
-        key: &str,
-    ) -> Result<Table, ValidationError> {
-        Table::from_points(&cfg.j, &cfg.value, key, ("j", "value"))
-    }
-
     /// A table from breakpoints `x` and values `y`; errors name `key.x_name` / `key.y_name`.
     pub(super) fn from_points(
         x: &[f64],
