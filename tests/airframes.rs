@@ -376,7 +376,7 @@ fn positive_surface_commands_give_positive_body_moments() {
 // 3. quadx
 
 /// Hover command from the rotor constants of airframes/quadx.toml (Gazebo iris.sdf.jinja),
-/// with the rotor's density ratio sigma = rho / rho0 (src/propulsion.rs):
+/// with the rotor's density ratio sigma = rho / rho0 (src/propulsion/rotor.rs):
 /// w = sqrt(m g / (4 sigma kF)), u = (w - 100) / 1000.
 fn quadx_hover_command(world: &World) -> f64 {
     let m = world.vehicle().mass.mass_kg;
@@ -484,7 +484,7 @@ fn quadx_front_motors_pitch_it_up() {
 }
 
 /// Motors 1 and 2 turn CCW seen from above; their reaction torque twists the airframe
-/// clockwise seen from above, which is +r (nose right) about body z (down): src/propulsion.rs,
+/// clockwise seen from above, which is +r (nose right) about body z (down): src/propulsion/mod.rs,
 /// and PX4's CA_ROTORn_KM > 0 for CCW rotors. A PX4-style yaw command (1 + 2 up, 3 + 4 down,
 /// 0.05 each) yaws right with r_dot = kM (dT_up + dT_down) 2 / Izz, dT from sigma kF w^2 at
 /// w = w_hover +- 50 rad/s, to 1 % (the product of inertia Ixz = -2.9e-5 couples 0.05 %).

@@ -1,4 +1,4 @@
-//! Air density in the propulsion models (src/propulsion.rs) and what it does to a vehicle:
+//! Air density in the propulsion models (src/propulsion/) and what it does to a vehicle:
 //! each propulsor kind's thrust against its density law (blade-element theory for the
 //! rotor, the coefficient forms for propellers, Stengel's lapse for the jet), and the
 //! quadrotor's hover throttle and hover ceiling against momentum theory.

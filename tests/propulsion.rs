@@ -1,4 +1,4 @@
-//! Propulsion models (src/propulsion.rs) against their defining equations: Gazebo's
+//! Propulsion models (src/propulsion/) against their defining equations: Gazebo's
 //! multicopter motor model (PX4-SITL_gazebo-classic `gazebo_motor_model.cpp`), propeller
 //! coefficients over the advance ratio, Beard & McLain's motor + propeller model (2019
 //! supplement to *Small Unmanned Aircraft*, chapter 4) and Stengel's FLIGHT jet thrust.
