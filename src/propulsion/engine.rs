@@ -71,7 +71,6 @@ const MIN_ENGINE_SPEED_RADPS: f64 = 1.0;
 
 impl Engine {
     /// Engine torque `Q_e(w, u)`, N m, >= 0, finite for finite `w` (module documentation).
-    #[inline]
     pub(super) fn torque(&self, w: f64, command: f64, armed: bool) -> f64 {
         if !armed {
             return 0.0;
@@ -80,7 +79,6 @@ impl Engine {
     }
 
     /// The share of full power at `command`, `f_idle + (1 - f_idle) h(u)`; 0 disarmed.
-    #[inline]
     pub(super) fn power_fraction(&self, command: f64, armed: bool) -> f64 {
         if !armed {
             return 0.0;
@@ -95,7 +93,6 @@ impl Engine {
     /// Engine torque at `w` with the power share `fraction` ([`Engine::power_fraction`]),
     /// and its slope `dQ_e/dw` (0 where the torque is held: below the speed floor, at the
     /// torque limit, at 0).
-    #[inline]
     pub(super) fn torque_slope(&self, w: f64, fraction: f64) -> (f64, f64) {
         // Below the floor the torque is held at its value there (no division by ~0).
         let held = !(w > MIN_ENGINE_SPEED_RADPS);

@@ -163,7 +163,6 @@ impl Propeller {
 
     /// Thrust and aerodynamic shaft torque at speed `w` (rad/s) and axial inflow `v`
     /// (module documentation); zero below `n = 1e-9` rev/s.
-    #[inline]
     pub(super) fn thrust_torque(&self, w: f64, v: f64, rho: f64) -> (f64, f64) {
         let n = w / (2.0 * PI);
         let d = self.diameter_m;
@@ -181,7 +180,6 @@ impl Propeller {
 
     /// The aerodynamic shaft torque `Q_p` (as [`Propeller::thrust_torque`]) and its slope
     /// `dQ_p/dw = rho D^5 (2 n CP - CP'(J) V / D) / (2 pi)^2`.
-    #[inline]
     pub(super) fn shaft_torque_slope(&self, w: f64, v: f64, rho: f64) -> (f64, f64) {
         let n = w / (2.0 * PI);
         let d = self.diameter_m;

@@ -82,7 +82,6 @@ impl Table {
 
     /// As [`Table::eval`], with the slope of the segment holding `at` (0 where the table
     /// is held: beyond its ends, for one point, for NaN).
-    #[inline]
     pub(super) fn eval_slope(&self, at: f64) -> (f64, f64) {
         let n = self.x.len();
         let (Some(&x0), Some(&y0)) = (self.x.first(), self.y.first()) else {
@@ -103,7 +102,6 @@ impl Table {
     }
 
     /// Linear interpolation, held at the ends; NaN gives the first value.
-    #[inline]
     pub(super) fn eval(&self, at: f64) -> f64 {
         let n = self.x.len();
         let (Some(&x0), Some(&y0)) = (self.x.first(), self.y.first()) else {
