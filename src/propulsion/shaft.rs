@@ -34,8 +34,8 @@
 //!   state it returns is *quasi-static* (`quasi_static = true`):
 //!   [`super::Propulsor::wrench`] then uses the equilibrium at the flight condition it is
 //!   given (so trim and linearisations evaluated through it hold the propeller at its
-//!   equilibrium speed at every perturbed state, as the research notes' quasi-static
-//!   propeller), and the first [`super::Propulsor::advance_at`] starts the shaft equation
+//!   equilibrium speed at every perturbed state, as the reference linearisations of
+//!   docs/linear-modes.md hold it), and the first [`super::Propulsor::advance_at`] starts the shaft equation
 //!   from that equilibrium. [`super::Propulsor::advance`], which has no flight condition,
 //!   keeps the state quasi-static (the propeller's speed lag is then left out, as
 //!   `electric_prop` leaves it out).
