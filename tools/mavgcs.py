@@ -244,11 +244,16 @@ class LoiterLaps:
     def mean_radius_m(self):
         return sum(self.r) / len(self.r) if self.r else float("nan")
 
+    @property
+    def max_radius_error_m(self):
+        """Largest distance from the commanded circle over the counted track, m."""
+        return max((abs(r - self.radius_m) for r in self.r), default=float("nan"))
+
 
 def loiter_then_rtl(g, runway, centre, radius_m, loiter_seq, last_seq, rtl_mode, log,
-                    res):
+                    res, min_laps=1.9):
     """The plane missions' second half, for either autopilot: count laps while mission item
-    `loiter_seq` is current (pass: >= 1.9 of 2 laps), then the autopilot in `rtl_mode` and
+    `loiter_seq` is current (pass: >= `min_laps`, 1.9 of 2 laps by default), then the autopilot in `rtl_mode` and
     back within 200 m of home. MISSION_ITEM_REACHED can be missed (UDP): any item from
     `last_seq` on, or RTL, also ends the loiter."""
     laps = LoiterLaps(centre, radius_m)
@@ -264,9 +269,10 @@ def loiter_then_rtl(g, runway, centre, radius_m, loiter_seq, last_seq, rtl_mode,
     res["mission_reached"] = sorted(g.reached)
     res["loiter_laps"] = laps.laps
     res["loiter_radius_mean_m"] = laps.mean_radius_m
-    log(f"loiter: {laps.laps:.2f} laps, mean radius {laps.mean_radius_m:.1f} m "
-        f"(commanded {radius_m:.0f})")
-    if not (ok and laps.laps >= 1.9):
+    res["loiter_radius_err_max_m"] = laps.max_radius_error_m
+    log(f"loiter: {laps.laps:.2f} laps, mean radius {laps.mean_radius_m:.1f} m, largest "
+        f"distance from the circle {laps.max_radius_error_m:.1f} m (commanded {radius_m:.0f})")
+    if not (ok and laps.laps >= min_laps):
         return False
     ok = g.wait(lambda: g.mode == rtl_mode, 60, "RTL")
     ok = ok and g.wait(lambda: g.distance_from_m(runway.lat0, runway.lon0) < 200.0, 300,

@@ -316,7 +316,8 @@ def fly_plane(g, args, log, res):
         return False
     r = g.command(mav.MAV_CMD_MISSION_START, 0, len(items) - 1)
     log(f"mission start (result {r})")
-    return loiter_then_rtl(g, rw, loiter_c, 100.0, 1, 5, "AUTO.RTL", log, res)
+    return loiter_then_rtl(g, rw, loiter_c, 100.0, 1, 5, "AUTO.RTL", log, res,
+                           min_laps=args.min_laps)
 
 
 def main():
@@ -347,6 +348,9 @@ def main():
                     help="simulation parameter set on the plant during the quad's hold")
     ap.add_argument("--fault-at", type=float, default=10.0,
                     help="seconds (PX4 time) into the hold at which the faults are set")
+    ap.add_argument("--min-laps", type=float, default=1.9,
+                    help="plane loiter laps to pass (default 1.9 of the 2 its time gives in "
+                         "still air; fewer fit in it in a wind)")
     ap.add_argument("--ready-timeout", type=float, default=120.0)
     ap.add_argument("--out", default="px4_flight_out")
     args = ap.parse_args()
