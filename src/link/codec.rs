@@ -134,13 +134,17 @@ pub enum FrameError {
 }
 
 /// The result of looking at the start of a byte slice.
+///
+/// The decoded message is held inline, not boxed: moving it costs less than an allocation
+/// per received frame, and the lockstep decodes one frame per step.
 #[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)]
 pub enum Parsed {
     /// A good frame of `len` bytes.
     Frame {
         header: MavHeader,
         version: MavlinkVersion,
-        message: Box<MavMessage>,
+        message: MavMessage,
         len: usize,
     },
     /// Something to skip: `skip` bytes (at least 1).
@@ -149,10 +153,8 @@ pub enum Parsed {
     NeedMore,
 }
 
-/// Look at the start of `buf` (see the module documentation). Never panics.
-///
-/// The decoded message is boxed: `MavMessage` is large, and boxing keeps `Parsed` small;
-/// the allocation is one per received frame, off the plant's per-step path.
+/// Look at the start of `buf` (see the module documentation). Never panics, allocates
+/// nothing.
 pub fn parse(buf: &[u8]) -> Parsed {
     let Some(first) = buf.first() else {
         return Parsed::NeedMore;
@@ -245,7 +247,7 @@ pub fn parse(buf: &[u8]) -> Parsed {
                 sequence: seq,
             },
             version,
-            message: Box::new(message),
+            message,
             len: total,
         },
         Err(mavlink::error::ParserError::UnknownMessage { id }) => Parsed::Skip {
@@ -304,7 +306,7 @@ pub fn decode_datagram(
                 ..
             } => {
                 counters.frames += 1;
-                on_message(header, *message);
+                on_message(header, message);
                 at += len;
             }
             Parsed::Skip { error, skip } => {
@@ -354,7 +356,7 @@ impl StreamDecoder {
                 } => {
                     self.counters.frames += 1;
                     self.start += len;
-                    on_message(header, *message);
+                    on_message(header, message);
                 }
                 Parsed::Skip { error, skip } => {
                     count(&mut self.counters, error, skip);
@@ -456,7 +458,7 @@ mod tests {
                     (header.system_id, header.component_id, header.sequence),
                     (1, 200, 7)
                 );
-                assert_eq!(*message, sensor());
+                assert_eq!(message, sensor());
             }
             other => panic!("expected a frame, got {other:?}"),
         }
