@@ -96,7 +96,9 @@ fn lockstep(c: &mut Criterion) {
     let stats = plant.stop().unwrap();
     eprintln!(
         "plant: {} lockstep steps, {} timeouts, {} stale",
-        stats.px4.lockstep_steps, stats.px4.lockstep_timeouts, stats.px4.stale_actuators
+        stats.px4().counters.lockstep_steps,
+        stats.px4().counters.lockstep_timeouts,
+        stats.px4().counters.stale_actuators
     );
 
     // raw loopback ping-pong with the same sizes

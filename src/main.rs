@@ -206,7 +206,7 @@ fn run(cfg: sixdof::link::RunConfig) -> ExitCode {
             tracing::info!(
                 sessions = stats.sessions,
                 steps = stats.total_steps,
-                lockstep_timeouts = stats.px4.lockstep_timeouts,
+                lockstep_timeouts = stats.px4().counters.lockstep_timeouts,
                 "plant stopped"
             );
             ExitCode::SUCCESS

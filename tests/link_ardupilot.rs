@@ -8,7 +8,7 @@
 //! run in parallel.
 
 use sixdof::link::ardupilot::{MAGIC_16, MAGIC_32, ServoPacket};
-use sixdof::link::{self, ArduPilotStats, LinkKind, PlantHandle, RunConfig};
+use sixdof::link::{self, LinkKind, LinkStats, PlantHandle, RunConfig};
 use std::net::{SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
 
@@ -272,10 +272,10 @@ fn attitude_hold(fdm: &Fdm, throttle: f64) -> [u16; 4] {
 /// kF = 5.84e-6, density ratio 0.9540).
 const U_HOVER: f64 = 0.7259;
 
-fn wait_for(plant: &PlantHandle, what: impl Fn(&ArduPilotStats) -> bool) -> ArduPilotStats {
+fn wait_for(plant: &PlantHandle, what: impl Fn(&LinkStats) -> bool) -> LinkStats {
     let end = Instant::now() + Duration::from_secs(5);
     loop {
-        let s = plant.ardupilot_stats().expect("an ArduPilot plant");
+        let s = plant.stats();
         if what(&s) || Instant::now() > end {
             return s;
         }
@@ -314,9 +314,16 @@ fn the_first_reply_is_framed_for_arducopters_parser_byte_for_byte() {
         let (raw, _) = ap.frame(&[0; 16]);
         assert_eq!(shape(&raw), QUAD_SHAPE);
     }
-    let s = plant.stop_ardupilot().unwrap();
-    assert_eq!((s.counters.frames, s.sessions, s.bad_packets()), (21, 1, 0));
-    assert_eq!(s.rate_hz, 1200.0);
+    let s = plant.stop().unwrap();
+    assert_eq!(
+        (
+            s.ardupilot().counters.frames,
+            s.sessions,
+            s.ardupilot().bad_packets()
+        ),
+        (21, 1, 0)
+    );
+    assert_eq!(s.ardupilot().rate_hz, 1200.0);
 }
 
 #[test]
@@ -331,9 +338,12 @@ fn timestamps_grow_by_exactly_one_step_per_new_frame() {
         // so equality is exact
         assert_eq!(fdm.timestamp, k as f64 * dt, "frame {k}");
     }
-    let s = plant.stop_ardupilot().unwrap();
-    assert_eq!(s.counters.frames, 1200);
-    assert_eq!(s.counters.repeats + s.counters.missed_frames, 0);
+    let s = plant.stop().unwrap();
+    assert_eq!(s.ardupilot().counters.frames, 1200);
+    assert_eq!(
+        s.ardupilot().counters.repeats + s.ardupilot().counters.missed_frames,
+        0
+    );
     assert!((s.sim_time_s - 1.0).abs() < 1e-12);
 }
 
@@ -380,7 +390,7 @@ fn at_rest_the_accelerometer_reads_minus_g_and_nothing_moves() {
         "{:?}",
         last.position
     );
-    let s = plant.stop_ardupilot().unwrap();
+    let s = plant.stop().unwrap();
     assert!(!s.armed, "1000 us on every motor is disarmed");
 }
 
@@ -425,11 +435,15 @@ fn the_quad_climbs_when_throttled_up_through_arducopters_motor_order() {
         "28 % above weight: {:?}",
         fdm.accel_body
     );
-    let s = plant.stop_ardupilot().unwrap();
+    let s = plant.stop().unwrap();
     assert!(s.armed);
-    assert_eq!(s.counters.out_of_range_pwm, 0);
-    assert_eq!(s.counters.rebuilds, 1, "world rebuilt once, at 400 Hz");
-    assert_eq!(s.rate_hz, 400.0);
+    assert_eq!(s.ardupilot().counters.out_of_range_pwm, 0);
+    assert_eq!(
+        s.ardupilot().counters.rebuilds,
+        1,
+        "world rebuilt once, at 400 Hz"
+    );
+    assert_eq!(s.ardupilot().rate_hz, 400.0);
 }
 
 #[test]
@@ -449,8 +463,14 @@ fn a_repeated_frame_count_is_answered_again_without_a_step() {
     // the next frame is one step on: the repeats did not step
     let (_, fdm) = ap.frame(&[1100; 4]);
     assert_eq!(fdm.timestamp, 11.0 * (1.0 / 1200.0));
-    let s = plant.stop_ardupilot().unwrap();
-    assert_eq!((s.counters.frames, s.counters.repeats), (11, 3));
+    let s = plant.stop().unwrap();
+    assert_eq!(
+        (
+            s.ardupilot().counters.frames,
+            s.ardupilot().counters.repeats
+        ),
+        (11, 3)
+    );
 }
 
 #[test]
@@ -490,11 +510,11 @@ fn a_frame_count_that_goes_back_is_a_restart_and_the_vehicle_goes_home() {
     assert!(fdm.velocity.iter().all(|v| v.abs() < 0.01));
     let (_, fdm) = ap.frame(&[0; 16]);
     assert_eq!(fdm.timestamp, 2.0 / 400.0);
-    let s = plant.stop_ardupilot().unwrap();
-    assert_eq!((s.sessions, s.counters.restarts), (2, 1));
-    assert_eq!(s.counters.peer_changes, 1);
-    assert_eq!(s.rate_hz, 400.0);
-    assert_eq!(s.counters.frames as f64, steps_before + 2.0);
+    let s = plant.stop().unwrap();
+    assert_eq!((s.sessions, s.ardupilot().counters.restarts), (2, 1));
+    assert_eq!(s.ardupilot().counters.peer_changes, 1);
+    assert_eq!(s.ardupilot().rate_hz, 400.0);
+    assert_eq!(s.ardupilot().counters.frames as f64, steps_before + 2.0);
     // the CSV log: 50 rows per simulated second, a new file for the new session (time never
     // runs backwards within a file): 1801 steps of 1/1200 s, a row every 24 -> 75 rows. The
     // new session's file is created with its first row, a row every 8 steps at 400 Hz: its
@@ -554,9 +574,9 @@ fn malformed_packets_and_wrong_magics_are_ignored_and_counted() {
     for d in malformed.iter().chain(&wrong_magic) {
         ap.send_raw(d);
     }
-    let s = wait_for(&plant, |s| s.counters.datagrams == 12);
-    assert_eq!(s.counters.malformed, malformed.len() as u64);
-    assert_eq!(s.counters.wrong_magic, wrong_magic.len() as u64);
+    let s = wait_for(&plant, |s| s.ardupilot().counters.datagrams == 12);
+    assert_eq!(s.ardupilot().counters.malformed, malformed.len() as u64);
+    assert_eq!(s.ardupilot().counters.wrong_magic, wrong_magic.len() as u64);
     assert!(
         ap.recv(Duration::from_millis(100)).is_none(),
         "no reply to any of them"
@@ -578,8 +598,11 @@ fn malformed_packets_and_wrong_magics_are_ignored_and_counted() {
         let fdm = ap.parser.feed(&raw).expect("parses");
         assert_eq!(fdm.timestamp, (k + 1) as f64 * (1.0 / 1200.0), "reply {k}");
     }
-    let s = plant.stop_ardupilot().unwrap();
-    assert_eq!((s.counters.frames, s.bad_packets()), (131, 12));
+    let s = plant.stop().unwrap();
+    assert_eq!(
+        (s.ardupilot().counters.frames, s.ardupilot().bad_packets()),
+        (131, 12)
+    );
 }
 
 #[test]
@@ -605,9 +628,9 @@ fn a_32_output_packet_drives_the_same_motors() {
     }
     // full command: 1.86 x weight once the rotors spin up (12.5 ms): accelerating upwards
     assert!(fdm.accel_body[2] < -1.5 * g_home(), "{:?}", fdm.accel_body);
-    let s = plant.stop_ardupilot().unwrap();
+    let s = plant.stop().unwrap();
     assert!(s.armed);
-    assert_eq!(s.bad_packets(), 0);
+    assert_eq!(s.ardupilot().bad_packets(), 0);
 }
 
 #[test]
@@ -632,7 +655,7 @@ fn the_plane_reply_adds_the_pitot_airspeed_and_its_throttle_is_servo_3() {
     // ground speed, still air
     let ground_speed = fdm.velocity[0].hypot(fdm.velocity[1]);
     assert!(airspeed <= ground_speed + 1e-6 && airspeed > 0.95 * ground_speed);
-    plant.stop_ardupilot().unwrap();
+    plant.stop().unwrap();
 }
 
 /// A child process killed when the test ends, passed or not.

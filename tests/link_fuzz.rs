@@ -55,17 +55,25 @@ fn actuators(rng: &mut ChaCha8Rng) -> MavMessage {
             _ => rng.random_range(-1.5f32..1.5),
         };
     }
+    // The world's channel sanitiser counts the controls it reads, at a step and armed: so
+    // mostly stamps that step (0 always does, a random one is newer than any sensor
+    // message), one in eight older than the plant's last sensor message (stale: the controls
+    // are taken, no step); armed, but for one in eight (disarmed: the channels are not read).
+    let time_usec = match rng.random_range(0..8) {
+        0 => rng.random_range(1..DT_US),
+        1 => rng.random(),
+        _ => 0,
+    };
+    let mut mode = MavModeFlag::from_bits_retain(rng.random());
+    mode.set(
+        MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED,
+        rng.random_range(0..8) != 0,
+    );
     MavMessage::HIL_ACTUATOR_CONTROLS(HIL_ACTUATOR_CONTROLS_DATA {
-        // mostly stamps older than the plant's last sensor message (counted, controls taken,
-        // no physics step: a debug-build step costs ~0.3 ms), one in eight 0 (always steps)
-        time_usec: match rng.random_range(0..8) {
-            0 => 0,
-            1 => rng.random(),
-            _ => rng.random_range(1..DT_US),
-        },
+        time_usec,
         flags: HilActuatorControlsFlags::from_bits_retain(rng.random()),
         controls,
-        mode: MavModeFlag::from_bits_retain(rng.random()),
+        mode,
     })
 }
 
@@ -291,10 +299,12 @@ fn tcp_byte_runs_and_malformed_frames_do_not_break_the_plant() {
     let fuzz_time = t0.elapsed();
     let stats = plant.stats();
     eprintln!(
-        "TCP fuzz: {ITEMS} items in {fuzz_time:?}: {:?} {:?}",
-        stats.px4_codec, stats.px4
+        "TCP fuzz: {ITEMS} items in {fuzz_time:?}: {:?} {:?} {:?}",
+        stats.px4().codec,
+        stats.px4().counters,
+        stats.controls
     );
-    let c = &stats.px4_codec;
+    let c = &stats.px4().codec;
     assert_eq!(stats.disconnects, 4);
     assert!(c.frames > 10_000, "{c:?}");
     assert!(c.crc_errors > 10_000, "{c:?}");
@@ -302,11 +312,24 @@ fn tcp_byte_runs_and_malformed_frames_do_not_break_the_plant() {
     assert!(c.bad_lengths > 1_000, "{c:?}");
     assert!(c.bad_payloads > 100, "{c:?}");
     assert!(c.garbage_bytes > 100_000, "{c:?}");
-    assert!(stats.px4.non_finite_controls > 10_000, "{:?}", stats.px4);
-    assert!(stats.px4.out_of_range_controls > 10_000, "{:?}", stats.px4);
-    assert!(stats.px4.ignored_messages > 1_000, "{:?}", stats.px4);
+    assert!(
+        stats.controls.non_finite > 10_000,
+        "{:?}",
+        stats.px4().counters
+    );
+    assert!(
+        stats.controls.out_of_range > 10_000,
+        "{:?}",
+        stats.px4().counters
+    );
+    assert!(
+        stats.px4().counters.ignored_messages > 1_000,
+        "{:?}",
+        stats.px4().counters
+    );
     assert_eq!(
-        stats.px4.non_finite_outputs, 0,
+        stats.px4().counters.non_finite_outputs,
+        0,
         "the world never produced NaN"
     );
 
@@ -334,7 +357,7 @@ fn udp_datagrams_of_noise_do_not_break_the_plant_or_its_ground_station() {
     let t0 = Instant::now();
     let received = |p: &link::PlantHandle| {
         let s = p.stats();
-        s.px4_codec.datagrams + s.gcs_codec.datagrams
+        s.px4().codec.datagrams + s.gcs_codec.datagrams
     };
     for i in 0..ITEMS {
         let d = item(&mut rng);
@@ -352,7 +375,7 @@ fn udp_datagrams_of_noise_do_not_break_the_plant_or_its_ground_station() {
     loop {
         std::thread::sleep(Duration::from_millis(50));
         let now = plant.stats();
-        if now.px4_codec == last.px4_codec && now.gcs_codec == last.gcs_codec {
+        if now.px4().codec == last.px4().codec && now.gcs_codec == last.gcs_codec {
             break;
         }
         last = now;
@@ -360,10 +383,14 @@ fn udp_datagrams_of_noise_do_not_break_the_plant_or_its_ground_station() {
     let fuzz_time = t0.elapsed();
     let s = plant.stats();
     eprintln!(
-        "UDP fuzz: {ITEMS} datagrams in {fuzz_time:?}: px4 {:?} gcs {:?} {:?} {:?}",
-        s.px4_codec, s.gcs_codec, s.px4, s.gcs
+        "UDP fuzz: {ITEMS} datagrams in {fuzz_time:?}: px4 {:?} gcs {:?} {:?} {:?} {:?}",
+        s.px4().codec,
+        s.gcs_codec,
+        s.px4().counters,
+        s.gcs,
+        s.controls
     );
-    let (p, g) = (&s.px4_codec, &s.gcs_codec);
+    let (p, g) = (&s.px4().codec, &s.gcs_codec);
     // loopback drops nothing while the plant keeps up
     let seen = p.datagrams + g.datagrams;
     assert!(
@@ -376,8 +403,8 @@ fn udp_datagrams_of_noise_do_not_break_the_plant_or_its_ground_station() {
     );
     assert!(p.bad_lengths > 1_000 && p.bad_payloads > 100, "{p:?}");
     assert!(g.frames > 1_000 && g.errors() > 5_000, "{g:?}");
-    assert!(s.px4.non_finite_controls > 10_000);
-    assert_eq!(s.px4.non_finite_outputs, 0);
+    assert!(s.controls.non_finite > 10_000);
+    assert_eq!(s.px4().counters.non_finite_outputs, 0);
 
     // the PX4 side still works: drain, then lockstep on time_usec 0 (always steps)
     px4.set_nonblocking(true).unwrap();

@@ -150,8 +150,12 @@ fn px4_receives_hil_sensor_before_sending_anything_at_250_hz_of_sim_time() {
         "{wall:?}"
     );
     let stats = plant.stop().unwrap();
-    assert_eq!(stats.px4.lockstep_steps, 0, "no actuators were sent");
-    assert!(stats.px4.freewheel_steps >= 25);
+    assert_eq!(
+        stats.px4().counters.lockstep_steps,
+        0,
+        "no actuators were sent"
+    );
+    assert!(stats.px4().counters.freewheel_steps >= 25);
 }
 
 #[test]
@@ -189,16 +193,20 @@ fn lockstep_answers_each_actuator_message_with_exactly_one_sensor() {
         "strictly increasing by dt across freewheel and lockstep"
     );
     let stats = plant.stop().unwrap();
-    assert_eq!(stats.px4.lockstep_timeouts, 0);
-    assert_eq!(stats.px4.actuators, 301);
+    assert_eq!(stats.px4().counters.lockstep_timeouts, 0);
+    assert_eq!(stats.px4().counters.actuators, 301);
     // every actuator message steps once, except those answering sensors that were already
     // in flight when the lockstep began
     assert_eq!(
-        stats.px4.lockstep_steps + stats.px4.stale_actuators,
-        stats.px4.actuators
+        stats.px4().counters.lockstep_steps + stats.px4().counters.stale_actuators,
+        stats.px4().counters.actuators
     );
-    assert!(stats.px4.stale_actuators <= 5, "{:?}", stats.px4);
-    assert_eq!(stats.px4_codec.errors(), 0);
+    assert!(
+        stats.px4().counters.stale_actuators <= 5,
+        "{:?}",
+        stats.px4().counters
+    );
+    assert_eq!(stats.px4().codec.errors(), 0);
 }
 
 /// One HIL_SENSOR field over the wire against the model's truth: the mean of its `n` updated
@@ -456,7 +464,7 @@ fn armed_quadx_at_the_hover_command_holds_altitude_and_above_it_climbs() {
     assert!(gt.alt - alt0 > 2000, "climbed only {} mm", gt.alt - alt0);
     assert!(gt.vz < -100, "climbing: vz {} cm/s", gt.vz);
     let stats = plant.stop().unwrap();
-    assert_eq!(stats.px4.lockstep_timeouts, 0);
+    assert_eq!(stats.px4().counters.lockstep_timeouts, 0);
 
     // The CSV log: 50 rows per simulated second, 1800 steps = 7.2 s -> 360 rows
     let text = std::fs::read_to_string(&log).unwrap();
@@ -623,7 +631,7 @@ fn over_udp_the_plant_sends_to_px4s_port_and_locksteps_on_the_replies() {
     }
     assert!(quiet, "a sensor without an actuator message");
     let stats = plant.stop().unwrap();
-    assert_eq!(stats.px4.lockstep_timeouts, 0);
+    assert_eq!(stats.px4().counters.lockstep_timeouts, 0);
     assert_eq!(counters.errors(), 0);
 }
 

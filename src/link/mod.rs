@@ -67,9 +67,11 @@
 //! asks for a world file with `on_ground = false`.
 //!
 //! Once a second a status line goes to stderr: simulated time, real-time factor, who drives
-//! (freewheel, lockstep, GCS), lockstep timeouts, stale actuator messages, MAVLink frames
-//! dropped, bad controls. Logs use `tracing` (`RUST_LOG=sixdof=debug` for more). Ctrl-C
-//! stops the plant. Exit codes: 0 stopped, 1 a socket failed, 2 bad input.
+//! (freewheel, lockstep, GCS), the link's figures (PX4: lockstep timeouts, stale actuator
+//! messages, MAVLink frames dropped), the GCS's dropped frames, the controls the world's
+//! channel sanitiser rejected, the last parameter change. Logs use `tracing`
+//! (`RUST_LOG=sixdof=debug` for more). Ctrl-C stops the plant. Exit codes: 0 stopped, 1 a
+//! socket failed, 2 bad input.
 //!
 //! Starting PX4 against it (docs/px4-hil.md, Starting PX4 against sixdof):
 //! `cd PX4-Autopilot/build/px4_sitl_default/rootfs && PX4_SYS_AUTOSTART=10016 ../bin/px4 -d`
@@ -90,27 +92,39 @@
 //!
 //! | module | job |
 //! |---|---|
+//! | [`host`] | the link host: one [`Protocol`] around the [`Plant`], the ground station, the status line and real-time factor, the statistics ([`LinkStats`]), pure |
+//! | [`plant`] | the world as the protocols step it: the CSV session log and its stride, the step and session counts, the sanitiser's counts over resets, the pace ([`Speed`]) and the lockstep timeout, pure |
+//! | [`protocol`] | the [`Protocol`] trait an autopilot link implements, its outgoing [`protocol::Datagrams`] |
+//! | [`px4`] | PX4's `simulator_mavlink` protocol: the lockstep state machine of one connection, and its protocols over TCP and UDP, pure (fake time in tests) |
+//! | [`ardupilot`] | ArduPilot's JSON interface: servo packets, channel map, lockstep, JSON reply, its protocol, pure |
 //! | [`codec`] | MAVLink frames in and out: framing, CRC, decoding, counting bad input |
-//! | [`px4`] | PX4's `simulator_mavlink` protocol: the lockstep state machine of one connection, pure (fake time in tests) |
 //! | [`gcs`] | the ground-station view and the manual (MANUAL_CONTROL) mapping, pure |
-//! | [`plant`] | world + PX4 session + GCS + CSV log + status line, pure |
-//! | [`ardupilot`] | ArduPilot's JSON interface: servo packets, channel map, lockstep, JSON reply, its plant, pure |
-//! | [`transport`] | the tokio sockets, thin |
+//! | [`params`] | the MAVLink parameter protocol for the simulation parameters, pure |
+//! | [`transport`] | the tokio sockets, thin: bytes in and out |
+//!
+//! A new autopilot protocol is one module implementing [`Protocol`], its [`LinkKind`] and
+//! port (and, if none of the three fits, its socket kind) in [`transport`], its variant of
+//! [`AutopilotStats`], and its line in [`spawn`]'s start-up.
 //!
 //! Library use: [`spawn`] starts a plant on its own thread (tests, tools), [`run`] runs one
-//! in the calling thread until Ctrl-C (the CLI).
+//! in the calling thread until Ctrl-C (the CLI); both take the same path (bind, host,
+//! serve).
 
 pub mod ardupilot;
 pub mod codec;
 pub mod gcs;
+pub mod host;
 pub mod params;
 pub mod plant;
+pub mod protocol;
 pub mod px4;
 pub mod transport;
 
-pub use ardupilot::{ArduPilotPlant, ArduPilotStats};
-pub use plant::{LinkStats, Plant, PlantConfig};
-pub use px4::{Phase, Px4Config, Speed};
+pub use ardupilot::{ArduPilotLink, ArduPilotStats};
+pub use host::{AutopilotStats, Host, HostConfig, LinkStats};
+pub use plant::{ControlCounters, Plant, Speed};
+pub use protocol::Protocol;
+pub use px4::{Phase, Px4Stats};
 pub use transport::{Endpoints, LinkKind};
 
 use crate::config::{self, ConfigError, ValidationError};
@@ -166,7 +180,7 @@ impl Default for RunConfig {
             gcs: None,
             log: None,
             bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
-            lockstep_timeout: px4::DEFAULT_LOCKSTEP_TIMEOUT,
+            lockstep_timeout: plant::DEFAULT_LOCKSTEP_TIMEOUT,
             status_line: true,
             log_rate_hz: 50.0,
         }
@@ -378,57 +392,27 @@ fn world_of(scenario: &Scenario) -> Result<World, ConfigError> {
     Ok(world)
 }
 
-fn plant_config(cfg: &RunConfig) -> PlantConfig {
-    PlantConfig {
-        px4: Px4Config {
-            lockstep_timeout: cfg.lockstep_timeout,
-        },
-        gcs_system_id: cfg.gcs.map(|_| gcs::system_id(cfg.instance)),
-        log: cfg.log.clone(),
-        log_rate_hz: cfg.log_rate_hz,
-        status_period: cfg.status_line.then_some(Duration::from_secs(1)),
-    }
-}
-
 /// A plant running on its own thread.
 pub struct PlantHandle {
     stop: tokio::sync::watch::Sender<bool>,
     thread: Option<std::thread::JoinHandle<Result<LinkStats, RunError>>>,
     stats: Arc<Mutex<LinkStats>>,
-    /// The ArduPilot plant's statistics (`--link ardupilot-json`), None for the PX4 links.
-    ardupilot: Option<Arc<Mutex<ArduPilotStats>>>,
     /// The addresses it uses.
     pub endpoints: Endpoints,
 }
 
 impl PlantHandle {
-    /// The latest statistics (refreshed every millisecond by the plant). For the ArduPilot
-    /// link, the figures [`ArduPilotStats::link_stats`] carries over.
+    /// The latest statistics (refreshed every millisecond by the plant).
     pub fn stats(&self) -> LinkStats {
-        match self.ardupilot_stats() {
-            Some(a) => a.link_stats(),
-            None => self.stats.lock().map(|s| *s).unwrap_or_default(),
+        match self.stats.lock() {
+            Ok(s) => *s,
+            Err(poisoned) => *poisoned.into_inner(),
         }
-    }
-
-    /// The latest statistics of an ArduPilot plant (refreshed every millisecond); None for
-    /// the PX4 links.
-    pub fn ardupilot_stats(&self) -> Option<ArduPilotStats> {
-        self.ardupilot
-            .as_ref()
-            .map(|a| a.lock().map(|s| *s).unwrap_or_default())
     }
 
     /// Stop the plant and wait for it; returns its final statistics.
     pub fn stop(mut self) -> Result<LinkStats, RunError> {
         self.shutdown()
-    }
-
-    /// Stop an ArduPilot plant and wait for it; returns its final statistics (the default,
-    /// all zero, for a PX4 plant).
-    pub fn stop_ardupilot(mut self) -> Result<ArduPilotStats, RunError> {
-        self.shutdown()?;
-        Ok(self.ardupilot_stats().unwrap_or_default())
     }
 
     fn shutdown(&mut self) -> Result<LinkStats, RunError> {
@@ -451,7 +435,8 @@ impl Drop for PlantHandle {
 }
 
 /// The run options the ArduPilot link cannot honour: `--gcs` is an error (ArduPilot serves
-/// its ground station itself), `--speed` is ignored (ArduPilot paces the lockstep).
+/// its ground station itself); `--speed` is ignored (ArduPilot paces the lockstep), and so
+/// is `--lockstep-timeout-ms` (ArduPilot's lockstep never steps without a frame).
 fn check_ardupilot_options(cfg: &RunConfig) -> Result<(), RunError> {
     if cfg.gcs.is_some() {
         return Err(RunError::Config(ConfigError {
@@ -471,79 +456,117 @@ fn check_ardupilot_options(cfg: &RunConfig) -> Result<(), RunError> {
     Ok(())
 }
 
-fn spawn_ardupilot(cfg: RunConfig) -> Result<PlantHandle, RunError> {
-    check_ardupilot_options(&cfg)?;
-    let plant = ArduPilotPlant::new(&cfg, Duration::ZERO)?;
-    let socket = transport::bind_ardupilot(cfg.bind, cfg.instance)?;
-    let endpoints = Endpoints {
-        px4_local: socket.local,
-        px4_remote: None,
-        gcs_local: None,
-        gcs_remote: None,
-    };
-    let shared = Arc::new(Mutex::new(plant.stats()));
-    let stats = shared.clone();
-    let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
-    let print_status = cfg.status_line;
-    let thread = std::thread::Builder::new()
-        .name(format!("sixdof-ardupilot-{}", cfg.instance))
-        .spawn(move || {
-            let rt = tokio::runtime::Builder::new_current_thread()
-                .enable_all()
-                .build()?;
-            let s = rt.block_on(transport::serve_ardupilot(
-                plant,
-                socket,
-                stop_rx,
-                shared,
-                print_status,
-            ))?;
-            Ok(s.link_stats())
-        })?;
-    Ok(PlantHandle {
-        stop: stop_tx,
-        thread: Some(thread),
-        stats: Arc::new(Mutex::new(LinkStats::default())),
-        ardupilot: Some(stats),
-        endpoints,
-    })
+/// What to do with a host once its sockets are bound: run it on a thread of its own
+/// ([`spawn`]) or in the calling thread ([`run`]).
+trait Launch {
+    type Output;
+    fn launch<P: Protocol + Send + 'static>(
+        self,
+        cfg: &RunConfig,
+        host: Host<P>,
+        sockets: transport::BoundSockets,
+    ) -> Result<Self::Output, RunError>;
+}
+
+/// The one start-up path of every link: the protocol and its world for `cfg.link`, the
+/// sockets, the host; then `how`.
+fn start<L: Launch>(cfg: &RunConfig, how: L) -> Result<L::Output, RunError> {
+    match cfg.link {
+        LinkKind::Px4Tcp => start_with(cfg, px4::Px4Tcp::new(), world_for(cfg)?, how),
+        LinkKind::Px4Udp => start_with(cfg, px4::Px4Udp::new(), world_for(cfg)?, how),
+        LinkKind::ArduPilotJson => {
+            check_ardupilot_options(cfg)?;
+            let (protocol, world) = ArduPilotLink::new(cfg)?;
+            start_with(cfg, protocol, world, how)
+        }
+    }
+}
+
+fn start_with<P: Protocol + Send + 'static, L: Launch>(
+    cfg: &RunConfig,
+    protocol: P,
+    world: World,
+    how: L,
+) -> Result<L::Output, RunError> {
+    let sockets = transport::bind(cfg.link, cfg.bind, cfg.instance, cfg.gcs)?;
+    let host = Host::new(world, protocol, &HostConfig::of(cfg), Duration::ZERO)?;
+    how.launch(cfg, host, sockets)
+}
+
+struct OnItsThread;
+
+impl Launch for OnItsThread {
+    type Output = PlantHandle;
+    fn launch<P: Protocol + Send + 'static>(
+        self,
+        cfg: &RunConfig,
+        host: Host<P>,
+        sockets: transport::BoundSockets,
+    ) -> Result<PlantHandle, RunError> {
+        let endpoints = sockets.endpoints;
+        let stats = Arc::new(Mutex::new(host.stats()));
+        let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
+        let shared = stats.clone();
+        let print_status = cfg.status_line;
+        let thread = std::thread::Builder::new()
+            .name(format!("sixdof-plant-{}", cfg.instance))
+            .spawn(move || {
+                let rt = tokio::runtime::Builder::new_current_thread()
+                    .enable_all()
+                    .build()?;
+                Ok(rt.block_on(transport::serve(
+                    host,
+                    sockets,
+                    stop_rx,
+                    shared,
+                    print_status,
+                ))?)
+            })?;
+        Ok(PlantHandle {
+            stop: stop_tx,
+            thread: Some(thread),
+            stats,
+            endpoints,
+        })
+    }
+}
+
+struct UntilCtrlC;
+
+impl Launch for UntilCtrlC {
+    type Output = LinkStats;
+    fn launch<P: Protocol + Send + 'static>(
+        self,
+        cfg: &RunConfig,
+        host: Host<P>,
+        sockets: transport::BoundSockets,
+    ) -> Result<LinkStats, RunError> {
+        tracing::info!(
+            airframe = %cfg.airframe,
+            instance = cfg.instance,
+            speed = %cfg.speed,
+            "sixdof run: {} at {}, {} on {}",
+            host.world().vehicle().name,
+            start_of(cfg),
+            cfg.link,
+            sockets.endpoints.px4_local
+        );
+        let stats = Arc::new(Mutex::new(host.stats()));
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()?;
+        let print_status = cfg.status_line;
+        Ok(rt.block_on(async move {
+            let stop_rx = stop_on_ctrl_c();
+            transport::serve(host, sockets, stop_rx, stats, print_status).await
+        })?)
+    }
 }
 
 /// Start a plant on its own thread. The sockets are bound before this returns, so a client
 /// may connect at once.
 pub fn spawn(cfg: RunConfig) -> Result<PlantHandle, RunError> {
-    if cfg.link == LinkKind::ArduPilotJson {
-        return spawn_ardupilot(cfg);
-    }
-    let world = world_for(&cfg)?;
-    let sockets = transport::bind(cfg.link, cfg.bind, cfg.instance, cfg.gcs)?;
-    let endpoints = sockets.endpoints;
-    let plant = Plant::new(world, plant_config(&cfg), Duration::ZERO)?;
-    let stats = Arc::new(Mutex::new(plant.stats()));
-    let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
-    let shared = stats.clone();
-    let print_status = cfg.status_line;
-    let thread = std::thread::Builder::new()
-        .name(format!("sixdof-plant-{}", cfg.instance))
-        .spawn(move || {
-            let rt = tokio::runtime::Builder::new_current_thread()
-                .enable_all()
-                .build()?;
-            Ok(rt.block_on(transport::serve(
-                plant,
-                sockets,
-                stop_rx,
-                shared,
-                print_status,
-            ))?)
-        })?;
-    Ok(PlantHandle {
-        stop: stop_tx,
-        thread: Some(thread),
-        stats,
-        ardupilot: None,
-        endpoints,
-    })
+    start(&cfg, OnItsThread)
 }
 
 /// A stop channel that turns true on Ctrl-C (spawned on the current runtime).
@@ -566,54 +589,7 @@ fn stop_on_ctrl_c() -> tokio::sync::watch::Receiver<bool> {
     stop_rx
 }
 
-fn run_ardupilot(cfg: RunConfig) -> Result<LinkStats, RunError> {
-    check_ardupilot_options(&cfg)?;
-    let plant = ArduPilotPlant::new(&cfg, Duration::ZERO)?;
-    let socket = transport::bind_ardupilot(cfg.bind, cfg.instance)?;
-    tracing::info!(
-        airframe = %cfg.airframe,
-        instance = cfg.instance,
-        "sixdof run: {} at {} for ArduPilot (--model JSON) on udp://{}",
-        plant.world().vehicle().name,
-        start_of(&cfg),
-        socket.local
-    );
-    let stats = Arc::new(Mutex::new(plant.stats()));
-    let rt = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()?;
-    let print_status = cfg.status_line;
-    let result = rt.block_on(async move {
-        let stop_rx = stop_on_ctrl_c();
-        transport::serve_ardupilot(plant, socket, stop_rx, stats, print_status).await
-    })?;
-    Ok(result.link_stats())
-}
-
 /// Run a plant in the calling thread until Ctrl-C; returns its final statistics.
 pub fn run(cfg: RunConfig) -> Result<LinkStats, RunError> {
-    if cfg.link == LinkKind::ArduPilotJson {
-        return run_ardupilot(cfg);
-    }
-    let world = world_for(&cfg)?;
-    let sockets = transport::bind(cfg.link, cfg.bind, cfg.instance, cfg.gcs)?;
-    let plant = Plant::new(world, plant_config(&cfg), Duration::ZERO)?;
-    tracing::info!(
-        airframe = %cfg.airframe,
-        instance = cfg.instance,
-        speed = %cfg.speed,
-        "sixdof run: {} at {}",
-        plant.world().vehicle().name,
-        start_of(&cfg)
-    );
-    let stats = Arc::new(Mutex::new(plant.stats()));
-    let rt = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()?;
-    let print_status = cfg.status_line;
-    let result = rt.block_on(async move {
-        let stop_rx = stop_on_ctrl_c();
-        transport::serve(plant, sockets, stop_rx, stats, print_status).await
-    })?;
-    Ok(result)
+    start(&cfg, UntilCtrlC)
 }

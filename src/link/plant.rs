@@ -1,167 +1,190 @@
-//! The plant as the links see it: the world, the PX4 session (when an autopilot is
-//! connected), the ground-station view, the CSV log and the status line. Pure like the
-//! session: the transport passes the wall time `now` and sends what lands in the
-//! [`Outbox`]; nothing here touches a socket.
+//! The plant as every link protocol sees it: the world and what is recorded of it, the CSV
+//! session log (a new file per autopilot session, one row every so many steps), the step,
+//! session and disconnect counts, and the counts of the world's channel sanitiser summed
+//! over resets; plus the wall-clock policy the links share: the pace ([`Speed`], the
+//! world's `SIM_SPEEDUP`), the re-anchoring of a paced schedule that fell behind
+//! ([`pace`]) and the lockstep timeout.
 //!
-//! Who steps the world:
-//! * an autopilot connected: its [`Px4Session`] (freewheel, then lockstep);
-//! * no autopilot but a GCS configured: the plant free-runs at `dt / speed` of wall time
-//!   (1 x real time with `--speed max`) with the GCS's manual commands ([`Gcs`]);
-//! * neither: nobody; the world waits at home.
+//! A protocol steps the world only through [`Plant::step`], so every step is counted and
+//! logged in one place, and resets it only through [`Plant::reset`], so the log moves on to
+//! the next file and the sanitiser's counts survive. Pure: no sockets, no clock.
 //!
-//! Every connect and disconnect of the autopilot resets the world to home at time zero
-//! (`World::reset`), so each autopilot session starts fresh. The CSV log then moves on to
-//! a new file (`log.csv`, `log-2.csv`, `log-3.csv`, ...), so that time never runs backwards
-//! inside one file.
+//! Uses [`crate::sim`] (the world, its log, its parameters) and [`crate::channels`].
 
-use super::codec::CodecCounters;
-use super::gcs::{Gcs, GcsCounters, LinkHealth};
-use super::params::{self, ParamCounters};
-use super::px4::{Phase, Px4Config, Px4Counters, Px4Session, Speed};
-use crate::sim::World;
+use crate::channels::{CHANNELS, ChannelCommands};
 use crate::sim::output::SessionLog;
-use mavlink::MavHeader;
-use mavlink::dialects::common::MavMessage;
+use crate::sim::{Param, Source, World};
 use std::io;
 use std::path::PathBuf;
 use std::time::Duration;
 
-/// Settings of the plant besides the world.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PlantConfig {
-    pub px4: Px4Config,
-    /// The plant's system id towards the GCS; None: no GCS.
-    pub gcs_system_id: Option<u8>,
-    /// CSV log path (crate::sim::output columns); None: no log.
-    pub log: Option<PathBuf>,
-    /// CSV rows per second of simulated time.
-    pub log_rate_hz: f64,
-    /// Wall time between status lines; None: no status line.
-    pub status_period: Option<Duration>,
+/// The default lockstep timeout: after this much wall time without the autopilot's answer a
+/// lockstep link steps anyway.
+pub const DEFAULT_LOCKSTEP_TIMEOUT: Duration = Duration::from_millis(100);
+
+/// A paced schedule more than this far behind re-anchors at the present instead of
+/// bursting.
+pub const MAX_LAG: Duration = Duration::from_millis(50);
+
+/// The slot after `next`, `period` later, re-anchored at `now` when more than [`MAX_LAG`]
+/// behind.
+pub fn pace(next: Duration, period: Duration, now: Duration) -> Duration {
+    let t = next + period;
+    if t + MAX_LAG < now { now } else { t }
 }
 
-impl Default for PlantConfig {
+/// How fast the simulation may run against the wall clock.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Speed {
+    /// A multiple of real time (1.0 = real time), > 0.
+    Factor(f64),
+    /// As fast as the autopilot answers (freewheeling at 1 x real time).
+    Max,
+}
+
+impl Default for Speed {
     fn default() -> Self {
-        PlantConfig {
-            px4: Px4Config::default(),
-            gcs_system_id: None,
-            log: None,
-            log_rate_hz: 50.0,
-            status_period: Some(Duration::from_secs(1)),
+        Speed::Factor(1.0)
+    }
+}
+
+impl std::str::FromStr for Speed {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s.eq_ignore_ascii_case("max") {
+            return Ok(Speed::Max);
+        }
+        match s.parse::<f64>() {
+            Ok(f) if f > 0.0 && f.is_finite() => Ok(Speed::Factor(f)),
+            _ => Err(format!("expected a speed factor > 0 or `max`, got `{s}`")),
         }
     }
 }
 
-/// What the plant wants sent after a call.
-#[derive(Debug, Default)]
-pub struct Outbox {
-    /// To the autopilot, in order.
-    pub px4: Vec<MavMessage>,
-    /// To the ground station, in order.
-    pub gcs: Vec<MavMessage>,
-    /// A status line for stderr, when one is due.
-    pub status: Option<String>,
-}
-
-impl Outbox {
-    pub fn clear(&mut self) {
-        self.px4.clear();
-        self.gcs.clear();
-        self.status = None;
+impl std::fmt::Display for Speed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Speed::Factor(x) => write!(f, "{x}"),
+            Speed::Max => write!(f, "max"),
+        }
     }
 }
 
-/// A snapshot of everything the plant counted, over all sessions.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct LinkStats {
-    /// Autopilot sessions started (connections).
-    pub sessions: u64,
-    /// Autopilot sessions ended.
-    pub disconnects: u64,
-    /// Whether an autopilot is connected now, and its phase.
-    pub phase: Option<Phase>,
-    pub armed: bool,
-    pub px4: Px4Counters,
-    pub px4_codec: CodecCounters,
-    pub gcs: GcsCounters,
-    /// The parameter protocol on the GCS link.
-    pub params: ParamCounters,
-    pub gcs_codec: CodecCounters,
-    /// Steps taken without an autopilot (GCS free-run).
-    pub free_run_steps: u64,
-    /// Physics steps over the plant's life.
-    pub total_steps: u64,
-    /// Simulated time of the current session, s.
-    pub sim_time_s: f64,
-    /// Simulated over wall time during the last status period.
-    pub real_time_factor: f64,
-    pub log_rows: u64,
-    /// MAVLink messages that could not be sent (socket errors).
-    pub send_errors: u64,
+impl Speed {
+    /// The speed a world's `SIM_SPEEDUP` asks for: a factor, or `max` for 0.
+    pub fn of(world: &World) -> Speed {
+        match world.param(Param::Speedup) {
+            k if k > 0.0 && k.is_finite() => Speed::Factor(k),
+            _ => Speed::Max,
+        }
+    }
+
+    /// The value of `SIM_SPEEDUP` for this speed (0 for `max`).
+    pub fn as_param(self) -> f64 {
+        match self {
+            Speed::Factor(k) => k,
+            Speed::Max => 0.0,
+        }
+    }
+
+    /// Wall time per step of `dt_s` while freewheeling (or free-running for a GCS).
+    pub fn freewheel_period(self, dt_s: f64) -> Duration {
+        match self {
+            Speed::Factor(k) => Duration::from_secs_f64(dt_s / k),
+            Speed::Max => Duration::from_secs_f64(dt_s),
+        }
+    }
+
+    /// Wall time per step in lockstep; None: no pacing.
+    pub fn lockstep_period(self, dt_s: f64) -> Option<Duration> {
+        match self {
+            Speed::Factor(k) => Some(Duration::from_secs_f64(dt_s / k)),
+            Speed::Max => None,
+        }
+    }
 }
 
-/// The plant.
+/// Control values the world's channel sanitiser rejected ([`crate::channels::Sanitiser`]):
+/// each channel of each step counts once.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ControlCounters {
+    /// NaN or infinite values (held at the channel's last good value).
+    pub non_finite: u64,
+    /// Values outside the channel's range (clamped).
+    pub out_of_range: u64,
+}
+
+impl ControlCounters {
+    /// The counts of `world`'s sanitiser since its last reset.
+    pub fn of(world: &World) -> ControlCounters {
+        let a = world.actuators();
+        ControlCounters {
+            non_finite: (0..CHANNELS).map(|c| a.non_finite_count(c)).sum(),
+            out_of_range: (0..CHANNELS).map(|c| a.out_of_range_count(c)).sum(),
+        }
+    }
+
+    /// Field-wise sum.
+    pub fn add(&mut self, o: &ControlCounters) {
+        self.non_finite += o.non_finite;
+        self.out_of_range += o.out_of_range;
+    }
+
+    /// Every rejected value.
+    pub fn total(&self) -> u64 {
+        self.non_finite + self.out_of_range
+    }
+}
+
+/// The world, its CSV session log and its counts (module documentation).
 pub struct Plant {
     world: World,
-    cfg: PlantConfig,
-    session: Option<Px4Session>,
-    px4_totals: Px4Counters,
-    gcs: Option<Gcs>,
-    params: ParamCounters,
-    free_run_next: Duration,
-    free_run_steps: u64,
     log: Option<SessionLog>,
+    log_rate_hz: f64,
     log_every: u64,
     log_rows: u64,
+    total_steps: u64,
     sessions: u64,
     disconnects: u64,
-    total_steps: u64,
-    px4_codec: CodecCounters,
-    gcs_codec: CodecCounters,
-    send_errors: u64,
-    next_status: Duration,
-    status_mark: (Duration, u64),
-    real_time_factor: f64,
+    /// The sanitiser's counts of the worlds before the last reset or rebuild.
+    banked: ControlCounters,
+    lockstep_timeout: Duration,
+}
+
+/// Steps per CSV row for `rate_hz` rows per simulated second at step `dt_s` (at least 1).
+fn log_stride(rate_hz: f64, dt_s: f64) -> u64 {
+    let steps_per_row = 1.0 / (rate_hz * dt_s);
+    if steps_per_row.is_finite() {
+        steps_per_row.round().max(1.0) as u64
+    } else {
+        1
+    }
 }
 
 impl Plant {
-    /// A plant around `world` (at its initial condition) at wall time `now`; opens the log.
-    pub fn new(world: World, cfg: PlantConfig, now: Duration) -> io::Result<Plant> {
-        let log = match &cfg.log {
+    /// A plant around `world` (at its initial condition): opens the log at `log` (None: no
+    /// log), `log_rate_hz` rows per simulated second.
+    pub fn new(
+        world: World,
+        log: Option<&PathBuf>,
+        log_rate_hz: f64,
+        lockstep_timeout: Duration,
+    ) -> io::Result<Plant> {
+        let log = match log {
             Some(p) => Some(SessionLog::open(p, 1, world.vehicle())?),
             None => None,
         };
-        let steps_per_row = 1.0 / (cfg.log_rate_hz * world.dt_s());
-        let log_every = if steps_per_row.is_finite() {
-            steps_per_row.round().max(1.0) as u64
-        } else {
-            1
-        };
-        let gcs = cfg
-            .gcs_system_id
-            .map(|id| Gcs::new(world.vehicle(), id, now));
-        let next_status = now + cfg.status_period.unwrap_or(Duration::ZERO);
         Ok(Plant {
+            log_every: log_stride(log_rate_hz, world.dt_s()),
             world,
-            session: None,
-            px4_totals: Px4Counters::default(),
-            gcs,
-            params: ParamCounters::default(),
-            free_run_next: now,
-            free_run_steps: 0,
             log,
-            log_every,
+            log_rate_hz,
             log_rows: 0,
+            total_steps: 0,
             sessions: 0,
             disconnects: 0,
-            total_steps: 0,
-            px4_codec: CodecCounters::default(),
-            gcs_codec: CodecCounters::default(),
-            send_errors: 0,
-            next_status,
-            status_mark: (now, 0),
-            real_time_factor: 0.0,
-            cfg,
+            banked: ControlCounters::default(),
+            lockstep_timeout,
         })
     }
 
@@ -169,240 +192,146 @@ impl Plant {
         &self.world
     }
 
-    pub fn session(&self) -> Option<&Px4Session> {
-        self.session.as_ref()
+    /// The world for what changes it besides a step (the parameter protocol).
+    pub(crate) fn world_mut(&mut self) -> &mut World {
+        &mut self.world
     }
 
-    pub fn gcs(&self) -> Option<&Gcs> {
-        self.gcs.as_ref()
+    /// One physics step with these channel commands; counted and logged.
+    pub fn step(&mut self, channels: &ChannelCommands, armed: bool) {
+        self.world.step(channels, armed);
+        self.total_steps += 1;
+        self.log_rows += SessionLog::log_step(&mut self.log, &self.world, self.log_every);
     }
 
-    /// An autopilot connected at `now`: reset to home, start a session (its first sensor
-    /// message goes out on the next [`Plant::poll`]).
-    pub fn px4_connected(&mut self, now: Duration) {
-        if let Some(s) = self.session.take() {
-            self.px4_totals.add(&s.counters);
-        }
-        self.reset_world();
-        if let Some(g) = &mut self.gcs {
-            g.disarm();
-        }
-        self.sessions += 1;
-        self.session = Some(Px4Session::new(self.cfg.px4, &self.world, now));
-        tracing::info!(
-            session = self.sessions,
-            "autopilot connected: streaming HIL_SENSOR from home"
-        );
-    }
-
-    /// The autopilot went away at `now`: log it, reset to home, wait for the next one.
-    pub fn px4_disconnected(&mut self, now: Duration, reason: &str) {
-        let Some(s) = self.session.take() else {
-            return;
-        };
-        self.disconnects += 1;
-        tracing::warn!(
-            reason,
-            sim_time_s = self.world.time_s(),
-            steps = s.counters.sensors_sent,
-            lockstep_timeouts = s.counters.lockstep_timeouts,
-            "autopilot disconnected: back to home, waiting for the next connection"
-        );
-        self.px4_totals.add(&s.counters);
-        self.reset_world();
-        self.free_run_next = now;
-    }
-
-    fn reset_world(&mut self) {
+    /// Back to the initial condition at time zero: the sanitiser's counts are kept, the log
+    /// moves on to its next file (created with its first row).
+    pub fn reset(&mut self) {
+        self.banked.add(&ControlCounters::of(&self.world));
         self.world.reset();
+        self.next_log_file();
+    }
+
+    /// Rows from now on go to the next log file (when this one has rows).
+    pub fn next_log_file(&mut self) {
         SessionLog::next_session(&mut self.log);
     }
 
-    /// A message from the autopilot.
-    pub fn px4_message(
-        &mut self,
-        now: Duration,
-        header: &MavHeader,
-        message: &MavMessage,
-        out: &mut Outbox,
-    ) {
-        let Some(s) = &mut self.session else {
-            return;
-        };
-        if s.on_message(&mut self.world, now, header, message, &mut out.px4) {
-            self.after_step();
-        }
-    }
-
-    /// A message from the ground station.
-    pub fn gcs_message(
-        &mut self,
-        now: Duration,
-        header: &MavHeader,
-        message: &MavMessage,
-        out: &mut Outbox,
-    ) {
-        let px4 = self.session.is_some();
-        if let Some(g) = &mut self.gcs {
-            let id = g.system_id();
-            if !params::on_message(&mut self.world, id, message, &mut self.params, &mut out.gcs) {
-                g.on_message(now, header, message, px4, &mut out.gcs);
+    /// Put another world in place (the same vehicle at another step): the sanitiser's counts
+    /// are kept, the log stride follows the new step, and the parameters set live on the old
+    /// world are set again on the new one (they outlive a reset, and so a rebuild).
+    pub fn replace_world(&mut self, mut world: World) {
+        self.banked.add(&ControlCounters::of(&self.world));
+        for c in self.world.param_changes() {
+            if c.source == Source::Live
+                && let Err(e) = world.set_param(c.param, c.value, Source::Live)
+            {
+                tracing::warn!(
+                    "{} not carried over to the rebuilt world: {e}",
+                    c.param.name()
+                );
             }
         }
+        self.log_every = log_stride(self.log_rate_hz, world.dt_s());
+        self.world = world;
     }
 
-    /// The transport's decoders' counters (shown in the status line and the stats).
-    pub fn set_codec_counters(&mut self, px4: CodecCounters, gcs: CodecCounters) {
-        self.px4_codec = px4;
-        self.gcs_codec = gcs;
+    /// Count a new autopilot session; returns its number (from 1).
+    pub fn begin_session(&mut self) -> u64 {
+        self.sessions += 1;
+        self.sessions
     }
 
-    /// Count messages the transport could not send.
-    pub fn count_send_errors(&mut self, n: u64) {
-        self.send_errors += n;
+    /// Count the end of an autopilot session (a disconnect, a restart).
+    pub fn end_session(&mut self) {
+        self.disconnects += 1;
     }
 
-    /// The earliest wall time at which [`Plant::poll`] has something to do.
-    pub fn next_deadline(&self) -> Duration {
-        let mut t = match &self.session {
-            Some(s) => s.next_deadline(),
-            None if self.gcs.is_some() => self.free_run_next,
-            None => Duration::MAX,
-        };
-        if let Some(g) = &self.gcs {
-            t = t.min(g.next_deadline());
-        }
-        if self.cfg.status_period.is_some() {
-            t = t.min(self.next_status);
-        }
-        t
+    /// Autopilot sessions begun.
+    pub fn sessions(&self) -> u64 {
+        self.sessions
     }
 
-    /// Do what is due at `now`: at most one step, telemetry, the status line.
-    pub fn poll(&mut self, now: Duration, out: &mut Outbox) {
-        let stepped = match &mut self.session {
-            Some(s) => s.poll(&mut self.world, now, &mut out.px4),
-            None => match &self.gcs {
-                Some(g) if now >= self.free_run_next => {
-                    let (channels, armed) = g.manual_channels(now);
-                    self.world.step(&channels, armed);
-                    self.free_run_steps += 1;
-                    let period = Speed::of(&self.world).freewheel_period(self.world.dt_s());
-                    self.free_run_next += period;
-                    if self.free_run_next + Duration::from_millis(50) < now {
-                        self.free_run_next = now;
-                    }
-                    true
-                }
-                _ => false,
-            },
-        };
-        if stepped {
-            self.after_step();
-        }
-        let armed = self.armed();
-        let health = LinkHealth {
-            frames: self.px4_codec.frames + self.gcs_codec.frames,
-            errors: self.px4_codec.errors() + self.gcs_codec.errors(),
-        };
-        if let Some(g) = &mut self.gcs {
-            g.telemetry(now, &self.world, armed, health, &mut out.gcs);
-        }
-        if let Some(period) = self.cfg.status_period
-            && now >= self.next_status
-        {
-            self.next_status = (self.next_status + period).max(now);
-            let (t0, steps0) = self.status_mark;
-            let wall = now.saturating_sub(t0).as_secs_f64();
-            if wall > 0.0 {
-                self.real_time_factor =
-                    (self.total_steps - steps0) as f64 * self.world.dt_s() / wall;
-            }
-            self.status_mark = (now, self.total_steps);
-            out.status = Some(self.status_line());
-        }
+    /// Autopilot sessions ended.
+    pub fn disconnects(&self) -> u64 {
+        self.disconnects
     }
 
-    /// Whether the motors are armed (by the autopilot or the GCS).
-    pub fn armed(&self) -> bool {
-        match &self.session {
-            Some(s) => s.armed(),
-            None => self.gcs.as_ref().is_some_and(|g| g.armed()),
-        }
+    /// Physics steps over the plant's life.
+    pub fn total_steps(&self) -> u64 {
+        self.total_steps
     }
 
-    fn after_step(&mut self) {
-        self.total_steps += 1;
-        self.log_rows += SessionLog::log_step(&mut self.log, &self.world, self.log_every);
+    pub fn log_rows(&self) -> u64 {
+        self.log_rows
+    }
+
+    /// Every control value the sanitiser rejected, over all sessions.
+    pub fn controls(&self) -> ControlCounters {
+        let mut c = self.banked;
+        c.add(&ControlCounters::of(&self.world));
+        c
+    }
+
+    /// Wall time a lockstep link waits for the autopilot before stepping anyway.
+    pub fn lockstep_timeout(&self) -> Duration {
+        self.lockstep_timeout
     }
 
     /// Flush the log (at shutdown).
     pub fn finish(&mut self) {
         SessionLog::flush(&mut self.log);
     }
+}
 
-    /// Everything counted so far.
-    pub fn stats(&self) -> LinkStats {
-        let mut px4 = self.px4_totals;
-        if let Some(s) = &self.session {
-            px4.add(&s.counters);
-        }
-        LinkStats {
-            sessions: self.sessions,
-            disconnects: self.disconnects,
-            phase: self.session.as_ref().map(|s| s.phase()),
-            armed: self.armed(),
-            px4,
-            px4_codec: self.px4_codec,
-            gcs: self.gcs.as_ref().map(|g| g.counters).unwrap_or_default(),
-            params: self.params,
-            gcs_codec: self.gcs_codec,
-            free_run_steps: self.free_run_steps,
-            total_steps: self.total_steps,
-            sim_time_s: self.world.time_s(),
-            real_time_factor: self.real_time_factor,
-            log_rows: self.log_rows,
-            send_errors: self.send_errors,
-        }
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::link::{RunConfig, world_at_rate, world_for};
+
+    fn plant(world: World) -> Plant {
+        Plant::new(world, None, 50.0, DEFAULT_LOCKSTEP_TIMEOUT).expect("no log")
     }
 
-    /// The once-a-second status line.
-    pub fn status_line(&self) -> String {
-        let s = self.stats();
-        let who = match s.phase {
-            Some(Phase::Freewheel) => "PX4 connected, freewheeling",
-            Some(Phase::Lockstep) => "PX4 lockstep",
-            None if self.gcs.is_some() => "no autopilot, GCS free-run",
-            None => "waiting for PX4",
-        };
-        let bad_controls = s.px4.non_finite_controls + s.px4.out_of_range_controls;
-        let last_param = match self.world.param_changes().last() {
-            Some(c) => format!(
-                " | last param {}={} at {:.2} s ({})",
-                c.param.name(),
-                c.value,
-                c.t_s,
-                c.source
-            ),
-            None => String::new(),
-        };
-        format!(
-            "sixdof: t {:.2} s | {:.2}x real time | {who}{}{} | steps {} | lockstep timeouts {} stale {} | drops px4 {} gcs {} | bad controls {} | NaN out {}{last_param}",
-            s.sim_time_s,
-            s.real_time_factor,
-            if s.armed { ", ARMED" } else { "" },
-            if self.world.held() {
-                ", held in the air until armed"
-            } else {
-                ""
-            },
-            self.world.steps(),
-            s.px4.lockstep_timeouts,
-            s.px4.stale_actuators,
-            s.px4_codec.errors(),
-            s.gcs_codec.errors(),
-            bad_controls,
-            s.px4.non_finite_outputs,
-        )
+    /// quadx: channels 0..3 are motors. A NaN and a 7 on armed motor channels count once
+    /// each per step; disarmed, nothing is read; a reset keeps the counts.
+    #[test]
+    fn the_sanitisers_counts_survive_resets_and_rebuilds() {
+        let mut p = plant(world_for(&RunConfig::default()).expect("quadx"));
+        let mut ch = [0.0; CHANNELS];
+        ch[0] = f64::NAN;
+        ch[1] = 7.0;
+        p.step(&ch, true);
+        p.step(&ch, false);
+        assert_eq!(
+            p.controls(),
+            ControlCounters {
+                non_finite: 1,
+                out_of_range: 1
+            }
+        );
+        p.reset();
+        assert_eq!(p.world().steps(), 0);
+        p.step(&ch, true);
+        assert_eq!(p.controls().total(), 4);
+        p.replace_world(world_for(&RunConfig::default()).expect("quadx"));
+        p.step(&ch, true);
+        assert_eq!(p.controls().total(), 6);
+        assert_eq!(p.total_steps(), 4);
+    }
+
+    /// A parameter set live outlives a rebuild at another step; one from the file is the
+    /// new world's own.
+    #[test]
+    fn a_rebuilt_world_keeps_the_parameters_set_live() {
+        let cfg = RunConfig::default();
+        let mut p = plant(world_at_rate(&cfg, 1200.0).expect("quadx"));
+        p.world_mut()
+            .set_param(Param::WindSpd, 8.0, Source::Live)
+            .expect("in range");
+        p.replace_world(world_at_rate(&cfg, 400.0).expect("quadx"));
+        assert_eq!(p.world().dt_s(), 1.0 / 400.0);
+        assert!((p.world().param(Param::WindSpd) - 8.0).abs() < 1e-12);
+        assert_eq!(p.log_every, 8, "50 rows per second at 400 Hz");
     }
 }

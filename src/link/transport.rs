@@ -1,27 +1,29 @@
-//! The sockets: thin. Bytes in -> [`codec`] -> [`Plant`] -> messages out;
-//! the timing decisions are the plant's ([`Plant::next_deadline`]).
+//! The sockets: thin. They only move bytes: what arrives goes to the [`Host`] (and through it
+//! to the link's [`Protocol`]), what lands in the host's [`Outbox`] goes out; the timing
+//! decisions are the host's ([`Host::next_deadline`]). Three kinds of autopilot socket, one
+//! per way a simulator protocol connects:
 //!
-//! * `px4-tcp` (PX4's default): the plant is the TCP server on `BIND:4560+N`; PX4 connects
-//!   as the client. One autopilot at a time (a second connection waits in the backlog, as
-//!   with Gazebo), `TCP_NODELAY` on the accepted socket, each step's frames in one write.
-//! * `px4-udp` (`simulator_mavlink start -u`): PX4 binds `14560+N` and waits for the first
-//!   datagram; the plant sends from an ephemeral port on `BIND` to `HOST:14560+N` (HOST =
-//!   BIND, or 127.0.0.1 when BIND is unspecified) and takes PX4's replies on that socket.
-//!   There is no connection: the session starts at once, and 3 s of silence after lockstep
-//!   began count as a disconnect (back to home, a new freewheeling session).
-//! * GCS: one UDP socket on `BIND:0`, telemetry to the `--gcs` address, messages accepted
-//!   from any sender.
-//! * `ardupilot-json` (ArduPilot's `--model JSON`): one UDP socket on `BIND:9002+10N`;
-//!   each datagram goes to the [`ArduPilotPlant`], its reply back to the datagram's source
-//!   ([`bind_ardupilot`], [`serve_ardupilot`]).
+//! * TCP server (`px4-tcp`, PX4's default): the plant listens on `BIND:4560+N`; PX4
+//!   connects as the client. One autopilot at a time (a second connection waits in the
+//!   backlog, as with Gazebo), `TCP_NODELAY` on the accepted socket, what the host has to
+//!   send after each read or poll in one write.
+//! * UDP to a peer (`px4-udp`, `simulator_mavlink start -u`): PX4 binds `14560+N` and waits
+//!   for the first datagram; the plant sends from an ephemeral port on `BIND` to
+//!   `HOST:14560+N` (HOST = BIND, or 127.0.0.1 when BIND is unspecified) and takes PX4's
+//!   replies on that socket. There is no connection: the protocol's session starts with
+//!   the transport.
+//! * UDP server (`ardupilot-json`, ArduPilot's `--model JSON`): one socket on
+//!   `BIND:9002+10N`; each reply goes to the source of the datagram it answers.
+//!
+//! The ground station (any link): one UDP socket on `BIND:0`, telemetry to the `--gcs`
+//! address, messages accepted from any sender.
 //!
 //! One current-thread tokio runtime runs it all; the physics step happens inline, between
-//! socket events (it takes microseconds).
+//! socket events (it takes microseconds). A new protocol adds its [`LinkKind`], its port
+//! and, if none of the three fits, its socket kind here.
 
-use super::ardupilot::{ArduPilotPlant, ArduPilotStats};
-use super::codec::{self, Encoder, StreamDecoder};
-use super::plant::{LinkStats, Outbox, Plant};
-use mavlink::dialects::common::MavMessage;
+use super::host::{Host, LinkStats, Outbox};
+use super::protocol::Protocol;
 use std::io;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::sync::{Arc, Mutex};
@@ -40,12 +42,6 @@ pub const PX4_UDP_PORT_BASE: u16 = 14560;
 pub const ARDUPILOT_JSON_PORT_BASE: u16 = 9002;
 /// ArduPilot moves its ports by this much per instance (`-I N`).
 pub const ARDUPILOT_INSTANCE_STRIDE: u16 = 10;
-/// Silence after which a UDP autopilot counts as gone.
-pub const UDP_PEER_TIMEOUT: Duration = Duration::from_secs(3);
-/// System and component id on the PX4 link (Gazebo-classic's mavlink_interface sends as
-/// 1/200; PX4 does not check them).
-pub const PX4_LINK_SYSTEM_ID: u8 = 1;
-pub const PX4_LINK_COMPONENT_ID: u8 = 200;
 /// Datagrams taken from a socket per wake-up.
 const RECV_BATCH: usize = 64;
 /// How often the shared statistics are refreshed (a lock and a copy of ~400 bytes).
@@ -78,30 +74,43 @@ impl std::str::FromStr for LinkKind {
     }
 }
 
+impl std::fmt::Display for LinkKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            LinkKind::Px4Tcp => "px4-tcp",
+            LinkKind::Px4Udp => "px4-udp",
+            LinkKind::ArduPilotJson => "ardupilot-json",
+        })
+    }
+}
+
 /// The addresses a running plant uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Endpoints {
-    /// TCP: the listening address. UDP: the plant's own socket.
+    /// The autopilot socket (PX4's or ArduPilot's): TCP, the listening address; UDP, the
+    /// plant's own socket.
     pub px4_local: SocketAddr,
-    /// UDP: where the plant sends (PX4's port). TCP: None.
+    /// UDP to a peer: where the plant sends (PX4's port). Otherwise None.
     pub px4_remote: Option<SocketAddr>,
     /// The plant's GCS socket and the GCS address.
     pub gcs_local: Option<SocketAddr>,
     pub gcs_remote: Option<SocketAddr>,
 }
 
-enum Px4Socket {
-    Tcp(std::net::TcpListener),
-    Udp {
+/// The autopilot's socket, by how its protocol connects (module documentation).
+enum AutopilotSocket {
+    TcpServer(std::net::TcpListener),
+    UdpPeer {
         socket: std::net::UdpSocket,
         target: SocketAddr,
     },
+    UdpServer(std::net::UdpSocket),
 }
 
 /// Sockets bound before the runtime starts (so that bind errors come back at once and a
 /// client may connect as soon as [`bind`] returns).
 pub struct BoundSockets {
-    px4: Px4Socket,
+    autopilot: AutopilotSocket,
     gcs: Option<(std::net::UdpSocket, SocketAddr)>,
     pub endpoints: Endpoints,
 }
@@ -121,12 +130,12 @@ pub fn bind(
             )
         })
     };
-    let (px4, px4_local, px4_remote) = match kind {
+    let (autopilot, px4_local, px4_remote) = match kind {
         LinkKind::Px4Tcp => {
             let l = std::net::TcpListener::bind((bind_ip, port_of(PX4_TCP_PORT_BASE)?))?;
             l.set_nonblocking(true)?;
             let local = l.local_addr()?;
-            (Px4Socket::Tcp(l), local, None)
+            (AutopilotSocket::TcpServer(l), local, None)
         }
         LinkKind::Px4Udp => {
             let s = std::net::UdpSocket::bind((bind_ip, 0))?;
@@ -138,13 +147,17 @@ pub fn bind(
             };
             let target = SocketAddr::new(host, port_of(PX4_UDP_PORT_BASE)?);
             let local = s.local_addr()?;
-            (Px4Socket::Udp { socket: s, target }, local, Some(target))
+            (
+                AutopilotSocket::UdpPeer { socket: s, target },
+                local,
+                Some(target),
+            )
         }
         LinkKind::ArduPilotJson => {
-            return Err(io::Error::new(
-                io::ErrorKind::InvalidInput,
-                "the ArduPilot JSON link binds with bind_ardupilot",
-            ));
+            let s = std::net::UdpSocket::bind((bind_ip, ardupilot_port(instance)?))?;
+            s.set_nonblocking(true)?;
+            let local = s.local_addr()?;
+            (AutopilotSocket::UdpServer(s), local, None)
         }
     };
     let gcs = match gcs {
@@ -170,15 +183,31 @@ pub fn bind(
         gcs_remote: gcs.as_ref().map(|(_, r)| *r),
     };
     Ok(BoundSockets {
-        px4,
+        autopilot,
         gcs,
         endpoints,
     })
 }
 
-async fn read_some(conn: &mut Option<TcpStream>, buf: &mut [u8]) -> io::Result<usize> {
+/// ArduPilot's JSON port for `instance`: 9002 + 10 x instance.
+pub fn ardupilot_port(instance: u16) -> io::Result<u16> {
+    instance
+        .checked_mul(ARDUPILOT_INSTANCE_STRIDE)
+        .and_then(|o| ARDUPILOT_JSON_PORT_BASE.checked_add(o))
+        .ok_or_else(|| {
+            io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("instance {instance} puts the ArduPilot port 9002 + 10 x {instance} beyond 65535"),
+            )
+        })
+}
+
+async fn read_some(
+    conn: &mut Option<(TcpStream, SocketAddr)>,
+    buf: &mut [u8],
+) -> io::Result<usize> {
     match conn {
-        Some(s) => s.read(buf).await,
+        Some((s, _)) => s.read(buf).await,
         None => std::future::pending().await,
     }
 }
@@ -200,70 +229,125 @@ async fn recv_if(socket: Option<&UdpSocket>, buf: &mut [u8]) -> io::Result<(usiz
     }
 }
 
-/// Run the plant on its sockets until `stop` turns true. Returns the final statistics.
+/// The autopilot side of a running transport.
+struct AutopilotIo {
+    listener: Option<TcpListener>,
+    /// The accepted TCP connection and its peer.
+    conn: Option<(TcpStream, SocketAddr)>,
+    udp: Option<UdpSocket>,
+    /// UDP to a peer: where datagrams without an address go.
+    target: Option<SocketAddr>,
+}
+
+impl AutopilotIo {
+    /// Send what the host queued for the autopilot, then forget it. A failed write closes a
+    /// TCP connection; every datagram (message) that could not go is counted.
+    async fn flush<P: Protocol>(&mut self, t0: Instant, host: &mut Host<P>, out: &mut Outbox) {
+        if out.autopilot.is_empty() {
+            return;
+        }
+        if let Some((s, _)) = &mut self.conn {
+            if let Err(e) = s.write_all(out.autopilot.bytes()).await {
+                host.count_send_errors(out.autopilot.len() as u64);
+                out.autopilot.clear();
+                let reason = format!("write error: {e}");
+                self.drop_connection(host, t0.elapsed(), &reason);
+            }
+        } else if let Some(s) = &self.udp {
+            let mut errors = 0;
+            for (d, to) in out.autopilot.iter() {
+                match to.or(self.target) {
+                    Some(to) if s.send_to(d, to).await.is_ok() => {}
+                    _ => errors += 1,
+                }
+            }
+            host.count_send_errors(errors);
+        }
+        out.autopilot.clear();
+    }
+
+    fn drop_connection<P: Protocol>(&mut self, host: &mut Host<P>, now: Duration, reason: &str) {
+        self.conn = None;
+        host.disconnected(now, reason);
+    }
+}
+
+/// Run `host` on its sockets until `stop` turns true. Returns the final statistics.
 /// `stats` is refreshed every millisecond; `print_status` prints the status line to stderr.
-pub async fn serve(
-    mut plant: Plant,
+pub async fn serve<P: Protocol>(
+    mut host: Host<P>,
     sockets: BoundSockets,
     mut stop: watch::Receiver<bool>,
     stats: Arc<Mutex<LinkStats>>,
     print_status: bool,
 ) -> io::Result<LinkStats> {
     let t0 = Instant::now();
-    let (listener, px4_udp, udp_target) = match sockets.px4 {
-        Px4Socket::Tcp(l) => (Some(TcpListener::from_std(l)?), None, None),
-        Px4Socket::Udp { socket, target } => {
-            (None, Some(UdpSocket::from_std(socket)?), Some(target))
+    let endpoints = sockets.endpoints;
+    let mut ap = match sockets.autopilot {
+        AutopilotSocket::TcpServer(l) => {
+            tracing::info!(
+                "listening for the autopilot on tcp://{}",
+                endpoints.px4_local
+            );
+            AutopilotIo {
+                listener: Some(TcpListener::from_std(l)?),
+                conn: None,
+                udp: None,
+                target: None,
+            }
+        }
+        AutopilotSocket::UdpPeer { socket, target } => {
+            tracing::info!(
+                "sending to the autopilot on udp://{target} from {}",
+                endpoints.px4_local
+            );
+            AutopilotIo {
+                listener: None,
+                conn: None,
+                udp: Some(UdpSocket::from_std(socket)?),
+                target: Some(target),
+            }
+        }
+        AutopilotSocket::UdpServer(socket) => {
+            tracing::info!(
+                "listening for the autopilot on udp://{}, answering each datagram to its source",
+                endpoints.px4_local
+            );
+            AutopilotIo {
+                listener: None,
+                conn: None,
+                udp: Some(UdpSocket::from_std(socket)?),
+                target: None,
+            }
         }
     };
     let gcs = match sockets.gcs {
         Some((s, remote)) => Some((UdpSocket::from_std(s)?, remote)),
         None => None,
     };
-    let endpoints = sockets.endpoints;
-    match (endpoints.px4_remote, listener.is_some()) {
-        (_, true) => tracing::info!(
-            "listening for PX4 on tcp://{} (PX4 connects to 4560 + instance)",
-            endpoints.px4_local
-        ),
-        (Some(r), _) => tracing::info!("sending to PX4 on udp://{r} from {}", endpoints.px4_local),
-        _ => {}
-    }
     if let (Some(l), Some(r)) = (endpoints.gcs_local, endpoints.gcs_remote) {
         tracing::info!("ground station telemetry to udp://{r} from {l}");
     }
 
-    let mut conn: Option<TcpStream> = None;
-    let mut decoder = StreamDecoder::new();
-    let mut px4_udp_codec = codec::CodecCounters::default();
-    let mut px4_codec_total = codec::CodecCounters::default();
-    let mut gcs_codec = codec::CodecCounters::default();
     let mut rx = vec![0u8; 65536];
     let mut urx = vec![0u8; 65536];
     let mut grx = vec![0u8; 65536];
-    let mut tx: Vec<u8> = Vec::with_capacity(4096);
-    let mut out = Outbox::default();
-    let mut px4_enc = Encoder::new(PX4_LINK_SYSTEM_ID, PX4_LINK_COMPONENT_ID);
-    let mut gcs_enc = Encoder::new(plant.gcs().map_or(0, |g| g.system_id()), 1);
-    let mut last_px4_rx = Duration::ZERO;
+    let mut out = Outbox::new();
     let mut next_stats = Duration::ZERO;
-
-    if px4_udp.is_some() {
-        plant.px4_connected(Duration::ZERO);
-    }
+    host.start(t0.elapsed());
 
     let timer = tokio::time::sleep(Duration::ZERO);
     tokio::pin!(timer);
     let mut stats_dirty = false;
     loop {
-        let mut deadline = plant
+        let mut deadline = host
             .next_deadline()
             .min(t0.elapsed() + Duration::from_secs(3600));
         if stats_dirty {
             deadline = deadline.min(next_stats);
         }
         timer.as_mut().reset(t0 + deadline);
-        let accepting = conn.is_none();
+        let accepting = ap.conn.is_none();
         tokio::select! {
             biased;
             r = stop.changed() => {
@@ -271,31 +355,31 @@ pub async fn serve(
                     break;
                 }
             }
-            r = read_some(&mut conn, &mut rx) => {
+            r = read_some(&mut ap.conn, &mut rx) => {
                 let now = t0.elapsed();
                 match r {
-                    Ok(0) => {
-                        drop_connection(&mut conn, &mut plant, &mut decoder, &mut px4_codec_total, now, "connection closed by the autopilot");
-                    }
+                    Ok(0) => ap.drop_connection(&mut host, now, "connection closed by the autopilot"),
                     Ok(n) => {
-                        decoder.push(&rx[..n], |h, m| plant.px4_message(now, &h, &m, &mut out));
+                        if let Some((_, peer)) = ap.conn {
+                            host.receive(now, &rx[..n], peer, &mut out);
+                        }
+                        ap.flush(t0, &mut host, &mut out).await;
                     }
                     Err(e) => {
                         let reason = format!("read error: {e}");
-                        drop_connection(&mut conn, &mut plant, &mut decoder, &mut px4_codec_total, now, &reason);
+                        ap.drop_connection(&mut host, now, &reason);
                     }
                 }
             }
-            r = accept_if(listener.as_ref(), accepting) => {
+            r = accept_if(ap.listener.as_ref(), accepting) => {
                 match r {
                     Ok((s, peer)) => {
                         if let Err(e) = s.set_nodelay(true) {
                             tracing::warn!("cannot set TCP_NODELAY: {e}");
                         }
-                        tracing::info!(%peer, "PX4 connected");
-                        conn = Some(s);
-                        decoder.clear();
-                        plant.px4_connected(t0.elapsed());
+                        tracing::info!(%peer, "autopilot connected over TCP");
+                        ap.conn = Some((s, peer));
+                        host.connected(t0.elapsed());
                     }
                     Err(e) => {
                         tracing::warn!("accept failed: {e}");
@@ -303,20 +387,28 @@ pub async fn serve(
                     }
                 }
             }
-            r = recv_if(px4_udp.as_ref(), &mut urx) => {
-                let now = t0.elapsed();
+            r = recv_if(ap.udp.as_ref(), &mut urx) => {
                 // take what else is queued (up to a batch) before going round the loop;
-                // every datagram read is handled (none is read past the batch)
+                // every datagram read is handled (none is read past the batch) and
+                // answered before the next is read
                 let mut first = Some(r);
                 for _ in 0..RECV_BATCH {
-                    let r = match (first.take(), &px4_udp) {
+                    let r = match (first.take(), &ap.udp) {
                         (Some(r), _) => r,
                         (None, Some(s)) => s.try_recv_from(&mut urx),
                         (None, None) => break,
                     };
-                    let Ok((n, _peer)) = r else { break };
-                    last_px4_rx = now;
-                    codec::decode_datagram(&urx[..n], &mut px4_udp_codec, |h, m| plant.px4_message(now, &h, &m, &mut out));
+                    match r {
+                        Ok((n, peer)) => {
+                            host.receive(t0.elapsed(), &urx[..n], peer, &mut out);
+                            ap.flush(t0, &mut host, &mut out).await;
+                        }
+                        Err(e) if e.kind() == io::ErrorKind::WouldBlock => break,
+                        Err(e) => {
+                            tracing::debug!("receive error on the autopilot socket: {e}");
+                            break;
+                        }
+                    }
                 }
             }
             r = recv_if(gcs.as_ref().map(|(s, _)| s), &mut grx) => {
@@ -329,55 +421,23 @@ pub async fn serve(
                         (None, None) => break,
                     };
                     let Ok((n, _peer)) = r else { break };
-                    codec::decode_datagram(&grx[..n], &mut gcs_codec, |h, m| plant.gcs_message(now, &h, &m, &mut out));
+                    host.gcs_receive(now, &grx[..n], &mut out);
                 }
             }
             _ = &mut timer => {}
         }
 
         let now = t0.elapsed();
-        if px4_udp.is_some()
-            && plant
-                .session()
-                .is_some_and(|s| s.phase() == super::px4::Phase::Lockstep)
-            && now > last_px4_rx + UDP_PEER_TIMEOUT
-        {
-            plant.px4_disconnected(now, "no datagram from the autopilot for 3 s");
-            plant.px4_connected(now);
-            last_px4_rx = now;
-        }
-        plant.poll(now, &mut out);
-
-        // to the autopilot
-        if !out.px4.is_empty() {
-            if let Some(s) = &mut conn {
-                tx.clear();
-                for m in &out.px4 {
-                    px4_enc.encode(m, &mut tx);
+        host.poll(now, &mut out);
+        ap.flush(t0, &mut host, &mut out).await;
+        if let Some((s, target)) = &gcs {
+            let mut errors = 0;
+            for (d, _) in out.gcs.iter() {
+                if s.send_to(d, *target).await.is_err() {
+                    errors += 1;
                 }
-                if let Err(e) = s.write_all(&tx).await {
-                    plant.count_send_errors(out.px4.len() as u64);
-                    let reason = format!("write error: {e}");
-                    drop_connection(
-                        &mut conn,
-                        &mut plant,
-                        &mut decoder,
-                        &mut px4_codec_total,
-                        t0.elapsed(),
-                        &reason,
-                    );
-                }
-            } else if let (Some(s), Some(target)) = (&px4_udp, udp_target) {
-                let errors = send_datagrams(s, target, &out.px4, &mut px4_enc, &mut tx).await;
-                plant.count_send_errors(errors);
             }
-        }
-        // to the ground station
-        if let Some((s, target)) = &gcs
-            && !out.gcs.is_empty()
-        {
-            let errors = send_datagrams(s, *target, &out.gcs, &mut gcs_enc, &mut tx).await;
-            plant.count_send_errors(errors);
+            host.count_send_errors(errors);
         }
         if let Some(line) = out.status.take()
             && print_status
@@ -389,196 +449,20 @@ pub async fn serve(
         if now >= next_stats {
             next_stats = now + STATS_PERIOD;
             stats_dirty = false;
-            publish(
-                &mut plant,
-                &decoder,
-                &px4_codec_total,
-                &px4_udp_codec,
-                &gcs_codec,
-                &stats,
-            );
+            publish(&host, &stats);
         } else {
             stats_dirty = true;
         }
     }
-    plant.finish();
-    publish(
-        &mut plant,
-        &decoder,
-        &px4_codec_total,
-        &px4_udp_codec,
-        &gcs_codec,
-        &stats,
-    );
-    Ok(plant.stats())
+    host.finish();
+    publish(&host, &stats);
+    Ok(host.stats())
 }
 
-fn publish(
-    plant: &mut Plant,
-    decoder: &StreamDecoder,
-    px4_total: &codec::CodecCounters,
-    px4_udp: &codec::CodecCounters,
-    gcs: &codec::CodecCounters,
-    stats: &Arc<Mutex<LinkStats>>,
-) {
-    let mut px4 = *px4_total;
-    px4.add(&decoder.counters);
-    px4.add(px4_udp);
-    plant.set_codec_counters(px4, *gcs);
-    if let Ok(mut s) = stats.lock() {
-        *s = plant.stats();
+fn publish<P: Protocol>(host: &Host<P>, stats: &Arc<Mutex<LinkStats>>) {
+    let s = host.stats();
+    match stats.lock() {
+        Ok(mut g) => *g = s,
+        Err(poisoned) => *poisoned.into_inner() = s,
     }
-}
-
-fn drop_connection(
-    conn: &mut Option<TcpStream>,
-    plant: &mut Plant,
-    decoder: &mut StreamDecoder,
-    px4_total: &mut codec::CodecCounters,
-    now: Duration,
-    reason: &str,
-) {
-    *conn = None;
-    px4_total.add(&decoder.counters);
-    decoder.counters = codec::CodecCounters::default();
-    decoder.clear();
-    plant.px4_disconnected(now, reason);
-}
-
-/// One datagram per message; returns the number that failed.
-async fn send_datagrams(
-    socket: &UdpSocket,
-    target: SocketAddr,
-    messages: &[MavMessage],
-    enc: &mut Encoder,
-    buf: &mut Vec<u8>,
-) -> u64 {
-    let mut errors = 0;
-    for m in messages {
-        buf.clear();
-        enc.encode(m, buf);
-        if socket.send_to(buf, target).await.is_err() {
-            errors += 1;
-        }
-    }
-    errors
-}
-
-/// ArduPilot's JSON port for `instance`: 9002 + 10 x instance.
-pub fn ardupilot_port(instance: u16) -> io::Result<u16> {
-    instance
-        .checked_mul(ARDUPILOT_INSTANCE_STRIDE)
-        .and_then(|o| ARDUPILOT_JSON_PORT_BASE.checked_add(o))
-        .ok_or_else(|| {
-            io::Error::new(
-                io::ErrorKind::InvalidInput,
-                format!("instance {instance} puts the ArduPilot port 9002 + 10 x {instance} beyond 65535"),
-            )
-        })
-}
-
-/// The ArduPilot link's socket, bound before the runtime starts.
-pub struct ArduPilotSocket {
-    socket: std::net::UdpSocket,
-    /// The address the plant listens on.
-    pub local: SocketAddr,
-}
-
-/// Bind `BIND:9002 + 10 x instance` for ArduPilot's servo packets.
-pub fn bind_ardupilot(bind_ip: IpAddr, instance: u16) -> io::Result<ArduPilotSocket> {
-    let socket = std::net::UdpSocket::bind((bind_ip, ardupilot_port(instance)?))?;
-    socket.set_nonblocking(true)?;
-    let local = socket.local_addr()?;
-    Ok(ArduPilotSocket { socket, local })
-}
-
-/// Answer ArduPilot until `stop` turns true: every datagram goes to the plant, its reply to
-/// the datagram's source. Returns the final statistics (also left in `stats`, which is
-/// refreshed every millisecond); `print_status` prints the status line to stderr.
-pub async fn serve_ardupilot(
-    mut plant: ArduPilotPlant,
-    socket: ArduPilotSocket,
-    mut stop: watch::Receiver<bool>,
-    stats: Arc<Mutex<ArduPilotStats>>,
-    print_status: bool,
-) -> io::Result<ArduPilotStats> {
-    let t0 = Instant::now();
-    let local = socket.local;
-    let socket = UdpSocket::from_std(socket.socket)?;
-    tracing::info!(
-        "waiting for ArduPilot's servo packets on udp://{local} (ArduPilot: --model JSON, -I instance: 9002 + 10 x instance)"
-    );
-    // larger than any servo packet, so an oversized datagram shows as the wrong length
-    let mut rx = vec![0u8; 4096];
-    let timer = tokio::time::sleep(Duration::ZERO);
-    tokio::pin!(timer);
-    let mut next_stats = Duration::ZERO;
-    let mut stats_dirty = false;
-    loop {
-        let mut deadline = plant
-            .next_deadline()
-            .min(t0.elapsed() + Duration::from_secs(3600));
-        if stats_dirty {
-            deadline = deadline.min(next_stats);
-        }
-        timer.as_mut().reset(t0 + deadline);
-        tokio::select! {
-            biased;
-            r = stop.changed() => {
-                if r.is_err() || *stop.borrow() {
-                    break;
-                }
-            }
-            r = socket.recv_from(&mut rx) => {
-                // take what else is queued (up to a batch) before going round the loop;
-                // every datagram read is handled (none is read past the batch)
-                let mut first = Some(r);
-                for _ in 0..RECV_BATCH {
-                    let r = match first.take() {
-                        Some(r) => r,
-                        None => socket.try_recv_from(&mut rx),
-                    };
-                    match r {
-                        Ok((n, peer)) => {
-                            let now = t0.elapsed();
-                            let failed = match plant.on_datagram(now, &rx[..n], peer) {
-                                Some(reply) => socket.send_to(reply, peer).await.is_err(),
-                                None => false,
-                            };
-                            if failed {
-                                plant.count_send_error();
-                            }
-                        }
-                        Err(e) if e.kind() == io::ErrorKind::WouldBlock => break,
-                        Err(e) => {
-                            tracing::debug!("receive error on the ArduPilot socket: {e}");
-                            break;
-                        }
-                    }
-                }
-            }
-            _ = &mut timer => {}
-        }
-        let now = t0.elapsed();
-        if let Some(line) = plant.poll(now)
-            && print_status
-        {
-            eprintln!("{line}");
-        }
-        if now >= next_stats {
-            next_stats = now + STATS_PERIOD;
-            stats_dirty = false;
-            if let Ok(mut s) = stats.lock() {
-                *s = plant.stats();
-            }
-        } else {
-            stats_dirty = true;
-        }
-    }
-    plant.finish();
-    let last = plant.stats();
-    if let Ok(mut s) = stats.lock() {
-        *s = last;
-    }
-    Ok(last)
 }

@@ -1,17 +1,22 @@
-//! The ArduPilot plant: the world, the channel map, the lockstep, the CSV session log and
-//! the status line; it turns each datagram into at most one step and one reply.
+//! The ArduPilot JSON protocol as the link host runs it ([`ArduPilotLink`]): the channel
+//! map, the frame tracker and the lockstep, the rebuild of the world at ArduPilot's rate,
+//! the JSON reply; it turns each datagram into at most one step of the [`Plant`] and one
+//! reply to the datagram's source.
 //!
-//! Uses the link's shared parts ([`crate::link::RunConfig`], [`crate::link::plant::LinkStats`],
-//! the world builder), [`crate::sim`] (the world and its log) and its siblings here.
+//! Uses the link's shared parts ([`crate::link::RunConfig`] and the world builder, the
+//! [`Plant`], the [`Protocol`] trait), [`crate::sim`] (the world's parameters) and its
+//! siblings here.
 
 use super::packet::{FrameKind, FrameTracker, PacketError, ServoPacket, parse_servo_packet};
 use super::reply::{ReplyFields, ReplyValues, write_reply};
 use super::servo_map::ServoMap;
 use super::{DEFAULT_RATE_HZ, MIN_RATE_HZ, RATE_TOLERANCE_HZ, TABLE};
 use crate::config::ConfigError;
-use crate::link::plant::LinkStats;
+use crate::link::gcs::LinkHealth;
+use crate::link::host::AutopilotStats;
+use crate::link::plant::Plant;
+use crate::link::protocol::{Datagrams, Protocol, Status};
 use crate::link::{RunConfig, RunError};
-use crate::sim::output::SessionLog;
 use crate::sim::{CHANNELS, ChannelCommands, Param, World};
 use std::net::SocketAddr;
 use std::time::Duration;
@@ -49,26 +54,14 @@ pub struct ArduPilotCounters {
     pub rebuild_failures: u64,
 }
 
-/// A snapshot of the ArduPilot plant.
+/// A snapshot of the ArduPilot link (the sessions, steps and time are the host's,
+/// [`crate::link::LinkStats`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ArduPilotStats {
     pub counters: ArduPilotCounters,
-    /// ArduPilot sessions: the first frame, then one per restart.
-    pub sessions: u64,
-    /// Whether the last stepped frame had active outputs.
-    pub armed: bool,
     /// The physics rate of the current session, Hz.
     pub rate_hz: f64,
     pub last_frame_count: Option<u32>,
-    /// Simulated time of the current session, s.
-    pub sim_time_s: f64,
-    /// Physics steps over the plant's life.
-    pub total_steps: u64,
-    /// Simulated over wall time during the last status period.
-    pub real_time_factor: f64,
-    pub log_rows: u64,
-    /// Replies that could not be sent.
-    pub send_errors: u64,
     /// Where the last packet came from.
     pub peer: Option<SocketAddr>,
 }
@@ -78,21 +71,6 @@ impl ArduPilotStats {
     pub fn bad_packets(&self) -> u64 {
         self.counters.malformed + self.counters.wrong_magic
     }
-
-    /// The figures [`LinkStats`] has room for (the PX4 and GCS counters stay zero).
-    pub fn link_stats(&self) -> LinkStats {
-        LinkStats {
-            sessions: self.sessions,
-            disconnects: self.counters.restarts,
-            armed: self.armed,
-            total_steps: self.total_steps,
-            sim_time_s: self.sim_time_s,
-            real_time_factor: self.real_time_factor,
-            log_rows: self.log_rows,
-            send_errors: self.send_errors,
-            ..LinkStats::default()
-        }
-    }
 }
 
 /// The physics rate for a packet's frame rate, Hz.
@@ -100,12 +78,12 @@ fn physics_rate(frame_rate_hz: u16) -> f64 {
     (frame_rate_hz as f64).max(MIN_RATE_HZ)
 }
 
-/// The plant ArduPilot's JSON back end talks to: the world, the channel map, the lockstep,
-/// the CSV log and the status line. The transport hands it datagrams and sends back what
-/// [`ArduPilotPlant::on_datagram`] returns, to the datagram's source.
-pub struct ArduPilotPlant {
+/// ArduPilot's JSON back end as a [`Protocol`]: the channel map, the lockstep, the
+/// reply. [`Protocol::receive`] answers each datagram with at most one reply, to the
+/// datagram's source.
+pub struct ArduPilotLink {
+    /// The run, to rebuild the world at another rate.
     cfg: RunConfig,
-    world: World,
     rate_hz: f64,
     map: ServoMap,
     fields: ReplyFields,
@@ -115,17 +93,7 @@ pub struct ArduPilotPlant {
     reply: Vec<u8>,
     has_reply: bool,
     counters: ArduPilotCounters,
-    sessions: u64,
-    total_steps: u64,
     peer: Option<SocketAddr>,
-    log: Option<SessionLog>,
-    log_every: u64,
-    log_rows: u64,
-    send_errors: u64,
-    next_status: Duration,
-    status_period: Option<Duration>,
-    status_mark: (Duration, u64),
-    real_time_factor: f64,
     last_warning: Option<Duration>,
     /// The pitot airspeed of the last reply before a blockage (`SIM_ARSPD_FAIL`), m/s.
     last_airspeed_mps: f64,
@@ -169,11 +137,11 @@ fn missing_map(cfg: &RunConfig) -> RunError {
     })
 }
 
-impl ArduPilotPlant {
-    /// A plant for `cfg` at wall time `now`: the world at home, built at
-    /// [`DEFAULT_RATE_HZ`] until the first frame gives the rate; opens the log. Fails when
-    /// the airframe is invalid or has no `[ardupilot]` map, or the log cannot be created.
-    pub fn new(cfg: &RunConfig, now: Duration) -> Result<ArduPilotPlant, RunError> {
+impl ArduPilotLink {
+    /// The link for `cfg` and its world: at home, built at [`DEFAULT_RATE_HZ`] until the
+    /// first frame gives the rate. Fails when the airframe is invalid or has no
+    /// `[ardupilot]` map.
+    pub fn new(cfg: &RunConfig) -> Result<(ArduPilotLink, World), RunError> {
         let world = crate::link::world_at_rate(cfg, DEFAULT_RATE_HZ)?;
         let Some(map) = world.vehicle().ardupilot.as_ref().map(ServoMap::new) else {
             return Err(missing_map(cfg));
@@ -184,15 +152,10 @@ impl ArduPilotPlant {
                 "the channel map reads outputs beyond SERVO16: set SERVO_32_ENABLE = 1 in ArduPilot"
             );
         }
-        let log = match &cfg.log {
-            Some(p) => Some(SessionLog::open(p, 1, world.vehicle())?),
-            None => None,
-        };
-        let status_period = cfg.status_line.then_some(Duration::from_secs(1));
-        let mut plant = ArduPilotPlant {
+        warn_sensor_parameters(&world);
+        let link = ArduPilotLink {
             fields: ReplyFields::for_world(&world),
             cfg: cfg.clone(),
-            world,
             rate_hz: DEFAULT_RATE_HZ,
             map,
             tracker: FrameTracker::default(),
@@ -201,28 +164,12 @@ impl ArduPilotPlant {
             reply: Vec::with_capacity(512),
             has_reply: false,
             counters: ArduPilotCounters::default(),
-            sessions: 0,
-            total_steps: 0,
             peer: None,
-            log,
-            log_every: 1,
-            log_rows: 0,
-            send_errors: 0,
-            next_status: now + status_period.unwrap_or(Duration::ZERO),
-            status_period,
-            status_mark: (now, 0),
-            real_time_factor: 0.0,
             last_warning: None,
             last_airspeed_mps: 0.0,
             trapped_airspeed_mps: None,
         };
-        plant.set_log_rate();
-        warn_sensor_parameters(&plant.world);
-        Ok(plant)
-    }
-
-    pub fn world(&self) -> &World {
-        &self.world
+        Ok((link, world))
     }
 
     /// The physics rate of the current session, Hz.
@@ -233,19 +180,6 @@ impl ArduPilotPlant {
     /// The channel commands of the last stepped frame.
     pub fn channels(&self) -> &ChannelCommands {
         &self.channels
-    }
-
-    pub fn armed(&self) -> bool {
-        self.armed
-    }
-
-    fn set_log_rate(&mut self) {
-        let steps_per_row = 1.0 / (self.cfg.log_rate_hz * self.world.dt_s());
-        self.log_every = if steps_per_row.is_finite() {
-            steps_per_row.round().max(1.0) as u64
-        } else {
-            1
-        };
     }
 
     /// A warning at most once per second of wall time.
@@ -261,7 +195,13 @@ impl ArduPilotPlant {
 
     /// One datagram from `peer` at wall time `now`: the reply to send back to `peer`, or
     /// None (the datagram was ignored and counted).
-    pub fn on_datagram(&mut self, now: Duration, bytes: &[u8], peer: SocketAddr) -> Option<&[u8]> {
+    pub fn on_datagram(
+        &mut self,
+        now: Duration,
+        bytes: &[u8],
+        peer: SocketAddr,
+        plant: &mut Plant,
+    ) -> Option<&[u8]> {
         self.counters.datagrams += 1;
         let packet = match parse_servo_packet(bytes) {
             Ok(p) => p,
@@ -295,8 +235,8 @@ impl ArduPilotPlant {
                 self.counters.repeats += 1;
                 return Some(&self.reply);
             }
-            FrameKind::Repeat | FrameKind::First => self.start_session(&packet, false),
-            FrameKind::Restart => self.start_session(&packet, true),
+            FrameKind::Repeat | FrameKind::First => self.start_session(&packet, false, plant),
+            FrameKind::Restart => self.start_session(&packet, true, plant),
             FrameKind::Next { missed } => {
                 self.counters.missed_frames += missed as u64;
                 if missed > 0 && self.warn_due(now) {
@@ -320,29 +260,29 @@ impl ArduPilotPlant {
                 }
             }
         }
-        Some(self.step(&packet))
+        Some(self.step(&packet, plant))
     }
 
     /// A new ArduPilot session: its first frame, or the first after a restart.
-    fn start_session(&mut self, packet: &ServoPacket, restart: bool) {
-        self.sessions += 1;
+    fn start_session(&mut self, packet: &ServoPacket, restart: bool, plant: &mut Plant) {
         self.trapped_airspeed_mps = None;
         if restart {
             self.counters.restarts += 1;
+            plant.end_session();
             tracing::warn!(
                 frame_count = packet.frame_count,
-                sim_time_s = self.world.time_s(),
+                sim_time_s = plant.world().time_s(),
                 "ArduPilot's frame count went back: it restarted; the vehicle goes back to home"
             );
         }
+        let session = plant.begin_session();
         let rate = physics_rate(packet.frame_rate_hz);
         if (rate - self.rate_hz).abs() > 0.0 {
             match crate::link::world_at_rate(&self.cfg, rate) {
                 Ok(w) => {
-                    self.world = w;
+                    plant.replace_world(w);
                     self.rate_hz = rate;
                     self.counters.rebuilds += 1;
-                    self.set_log_rate();
                 }
                 Err(e) => {
                     self.counters.rebuild_failures += 1;
@@ -353,14 +293,15 @@ impl ArduPilotPlant {
                 }
             }
         }
-        if self.world.steps() > 0 {
-            self.world.reset();
+        if plant.world().steps() > 0 {
+            plant.reset();
+        } else {
+            plant.next_log_file();
         }
-        self.rotate_log();
         self.armed = false;
         self.has_reply = false;
         tracing::info!(
-            session = self.sessions,
+            session,
             frame_rate_hz = packet.frame_rate_hz,
             physics_rate_hz = self.rate_hz,
             "ArduPilot lockstep: one {:.3} ms step per frame from home",
@@ -368,18 +309,14 @@ impl ArduPilotPlant {
         );
     }
 
-    fn rotate_log(&mut self) {
-        SessionLog::next_session(&mut self.log);
-    }
-
     /// Step once with the packet's outputs and write the reply.
-    fn step(&mut self, packet: &ServoPacket) -> &[u8] {
+    fn step(&mut self, packet: &ServoPacket, plant: &mut Plant) -> &[u8] {
         let c = self.map.commands(packet.pwm(), &mut self.channels);
         self.counters.out_of_range_pwm += c.out_of_range as u64;
         self.counters.missing_outputs += c.beyond_packet as u64;
         if c.armed != self.armed {
             tracing::info!(
-                sim_time_s = self.world.time_s(),
+                sim_time_s = plant.world().time_s(),
                 "ArduPilot outputs {}",
                 if c.armed {
                     "active (ARMED)"
@@ -389,13 +326,12 @@ impl ArduPilotPlant {
             );
         }
         self.armed = c.armed;
-        self.world.step(&self.channels, c.armed);
+        plant.step(&self.channels, c.armed);
         self.counters.frames += 1;
-        self.total_steps += 1;
-        self.log_rows += SessionLog::log_step(&mut self.log, &self.world, self.log_every);
-        let mut values = ReplyValues::from_world(&self.world, &self.fields);
+        let world = plant.world();
+        let mut values = ReplyValues::from_world(world, &self.fields);
         if let Some(v) = values.airspeed_mps {
-            if self.world.param(Param::ArspdFail) != 0.0 {
+            if world.param(Param::ArspdFail) != 0.0 {
                 let trapped = *self
                     .trapped_airspeed_mps
                     .get_or_insert(self.last_airspeed_mps);
@@ -410,83 +346,80 @@ impl ArduPilotPlant {
         &self.reply
     }
 
-    /// Count a reply the transport could not send.
-    pub fn count_send_error(&mut self) {
-        self.send_errors += 1;
-    }
-
-    /// The earliest wall time at which [`ArduPilotPlant::poll`] has something to do.
-    pub fn next_deadline(&self) -> Duration {
-        match self.status_period {
-            Some(_) => self.next_status,
-            None => Duration::MAX,
-        }
-    }
-
-    /// The status line, when one is due at `now`.
-    pub fn poll(&mut self, now: Duration) -> Option<String> {
-        let period = self.status_period?;
-        if now < self.next_status {
-            return None;
-        }
-        self.next_status = (self.next_status + period).max(now);
-        let (t0, steps0) = self.status_mark;
-        let wall = now.saturating_sub(t0).as_secs_f64();
-        if wall > 0.0 {
-            self.real_time_factor = (self.total_steps - steps0) as f64 * self.world.dt_s() / wall;
-        }
-        self.status_mark = (now, self.total_steps);
-        Some(self.status_line())
-    }
-
-    /// Everything counted so far.
-    pub fn stats(&self) -> ArduPilotStats {
+    fn snapshot(&self) -> ArduPilotStats {
         ArduPilotStats {
             counters: self.counters,
-            sessions: self.sessions,
-            armed: self.armed,
             rate_hz: self.rate_hz,
             last_frame_count: self.tracker.last(),
-            sim_time_s: self.world.time_s(),
-            total_steps: self.total_steps,
-            real_time_factor: self.real_time_factor,
-            log_rows: self.log_rows,
-            send_errors: self.send_errors,
             peer: self.peer,
         }
     }
+}
 
-    /// The once-a-second status line.
-    pub fn status_line(&self) -> String {
-        let s = self.stats();
-        let c = &s.counters;
-        let who = if s.sessions == 0 {
-            "waiting for ArduPilot (--model JSON)".to_string()
-        } else {
-            format!(
-                "ArduPilot lockstep {} Hz{}",
-                s.rate_hz,
-                if s.armed { ", ARMED" } else { "" }
-            )
-        };
-        format!(
-            "sixdof: t {:.2} s | {:.2}x real time | {who} | frames {} | repeats {} restarts {} missed {} | bad packets {} (wrong magic {}) | rate mismatches {} | PWM out of range {} | NaN out {}",
-            s.sim_time_s,
-            s.real_time_factor,
-            c.frames,
-            c.repeats,
-            c.restarts,
-            c.missed_frames,
-            s.bad_packets(),
-            c.wrong_magic,
-            c.rate_mismatches,
-            c.out_of_range_pwm,
-            c.non_finite_outputs,
-        )
+impl Protocol for ArduPilotLink {
+    fn receive(
+        &mut self,
+        now: Duration,
+        bytes: &[u8],
+        peer: SocketAddr,
+        plant: &mut Plant,
+        out: &mut Datagrams,
+    ) {
+        if let Some(reply) = self.on_datagram(now, bytes, peer, plant) {
+            out.push(Some(peer), |b| b.extend_from_slice(reply));
+        }
     }
 
-    /// Flush the log (at shutdown).
-    pub fn finish(&mut self) {
-        SessionLog::flush(&mut self.log);
+    /// Nothing is due without a frame: ArduPilot's lockstep never steps on its own.
+    fn poll(&mut self, _now: Duration, _plant: &mut Plant, _out: &mut Datagrams) {}
+
+    fn next_deadline(&self) -> Duration {
+        Duration::MAX
+    }
+
+    /// Never: ArduPilot flies (and a GCS connects to ArduPilot to fly it).
+    fn manual_control(&self) -> bool {
+        false
+    }
+
+    fn armed(&self) -> bool {
+        self.armed
+    }
+
+    fn health(&self) -> LinkHealth {
+        let s = self.snapshot();
+        LinkHealth {
+            frames: s.counters.datagrams - s.bad_packets(),
+            errors: s.bad_packets(),
+        }
+    }
+
+    fn stats(&self) -> AutopilotStats {
+        AutopilotStats::ArduPilot(self.snapshot())
+    }
+
+    fn status(&self, plant: &Plant) -> Status {
+        let s = self.snapshot();
+        let c = &s.counters;
+        let who = if plant.sessions() == 0 {
+            "waiting for ArduPilot (--model JSON)".to_string()
+        } else {
+            format!("ArduPilot lockstep {} Hz", s.rate_hz)
+        };
+        Status {
+            who,
+            figures: format!(
+                "frames {} | repeats {} restarts {} missed {} | bad packets {} (wrong magic {}) | rate mismatches {} | PWM out of range {} | NaN out {}",
+                c.frames,
+                c.repeats,
+                c.restarts,
+                c.missed_frames,
+                s.bad_packets(),
+                c.wrong_magic,
+                c.rate_mismatches,
+                c.out_of_range_pwm,
+                c.non_finite_outputs,
+            ),
+        }
     }
 }

@@ -109,23 +109,24 @@
 //! | `servo_map.rs` | the PWM -> channel conversion of the airframe's map ([`ServoMap`]) |
 //! | `packet.rs` | servo packets ([`parse_servo_packet`]) and frame counts ([`FrameTracker`]) |
 //! | `reply.rs` | the JSON reply ([`write_reply`]) |
-//! | `plant.rs` | the plant: world, lockstep, log and status line ([`ArduPilotPlant`]) |
+//! | `link.rs` | the [`super::protocol::Protocol`] the host runs: lockstep, rebuilds at a new rate, replies, the counters ([`ArduPilotLink`], [`ArduPilotStats`]) |
 //!
 //! They may use the physics and simulation layers ([`crate::channels`],
 //! [`crate::output_map`], [`crate::frames`], [`crate::sim`]), the link's shared parts
-//! ([`super::RunConfig`], [`super::plant::LinkStats`]) and each other; nothing here touches
-//! a socket.
+//! ([`super::RunConfig`], [`super::plant::Plant`], [`super::protocol`]) and each other;
+//! nothing here touches a socket. The CSV log, the status line, the statistics and a
+//! ground station (`--gcs`) are the host's ([`super::host`]).
 
+mod link;
 mod packet;
-mod plant;
 mod reply;
 mod servo_map;
 #[cfg(test)]
 mod tests;
 
 pub use crate::output_map::{ArduPilotConfig, ServoChannelConfig, ServoRoute};
+pub use link::{ArduPilotCounters, ArduPilotLink, ArduPilotStats};
 pub use packet::{FrameKind, FrameTracker, PacketError, ServoPacket, parse_servo_packet};
-pub use plant::{ArduPilotCounters, ArduPilotPlant, ArduPilotStats};
 pub use reply::{ReplyFields, ReplyValues, write_reply};
 pub use servo_map::{PwmConversion, ServoMap};
 

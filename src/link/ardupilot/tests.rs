@@ -7,6 +7,7 @@ use crate::airframe::Vehicle;
 use crate::channels::ChannelRole;
 use crate::dynamics::eom;
 use crate::frames::Vec3;
+use crate::link::host::{Host, HostConfig, LinkStats, Outbox};
 use crate::link::{RunConfig, RunError};
 use crate::sim::{CHANNELS, World};
 use std::net::{Ipv4Addr, SocketAddr, SocketAddrV4};
@@ -22,13 +23,49 @@ fn bytes(p: &ServoPacket) -> Vec<u8> {
     v
 }
 
-fn plant(airframe: &str) -> ArduPilotPlant {
+/// The link in its host, fed datagrams without a socket.
+struct TestPlant {
+    host: Host<ArduPilotLink>,
+    out: Outbox,
+}
+
+impl TestPlant {
+    fn new(cfg: &RunConfig) -> Result<TestPlant, RunError> {
+        let (link, world) = ArduPilotLink::new(cfg)?;
+        let host = Host::new(world, link, &HostConfig::of(cfg), Duration::ZERO)?;
+        Ok(TestPlant {
+            host,
+            out: Outbox::new(),
+        })
+    }
+
+    /// The reply to one datagram (addressed to its source), or None.
+    fn on_datagram(&mut self, now: Duration, bytes: &[u8], peer: SocketAddr) -> Option<&[u8]> {
+        self.out.clear();
+        self.host.receive(now, bytes, peer, &mut self.out);
+        assert!(self.out.autopilot.len() <= 1, "at most one reply");
+        self.out.autopilot.iter().next().map(|(d, to)| {
+            assert_eq!(to, Some(peer), "answered to the source");
+            d
+        })
+    }
+
+    fn world(&self) -> &World {
+        self.host.world()
+    }
+
+    fn stats(&self) -> LinkStats {
+        self.host.stats()
+    }
+}
+
+fn plant(airframe: &str) -> TestPlant {
     let cfg = RunConfig {
         airframe: airframe.into(),
         status_line: false,
         ..RunConfig::default()
     };
-    ArduPilotPlant::new(&cfg, Duration::ZERO).expect("plant")
+    TestPlant::new(&cfg).expect("plant")
 }
 
 fn text(b: &[u8]) -> String {
@@ -402,7 +439,11 @@ fn the_first_frame_steps_once_and_the_reply_is_framed_by_newlines() {
     assert_eq!(number_after(&r, "timestamp"), 1.0 / 1200.0);
     assert_eq!(p.world().steps(), 1);
     assert_eq!(p.stats().sessions, 1);
-    assert_eq!(p.stats().counters.rebuilds, 0, "built at 1200 Hz already");
+    assert_eq!(
+        p.stats().ardupilot().counters.rebuilds,
+        0,
+        "built at 1200 Hz already"
+    );
 }
 
 #[test]
@@ -422,7 +463,7 @@ fn the_world_runs_at_the_first_frames_rate_and_time_grows_by_exactly_one_step() 
         assert_eq!(number_after(&r, "timestamp"), (k + 1) as f64 * dt);
     }
     assert_eq!(p.world().dt_s(), dt);
-    assert_eq!(p.stats().counters.rebuilds, 1);
+    assert_eq!(p.stats().ardupilot().counters.rebuilds, 1);
     // a rate 3 Hz off within the session is stepped at 400 Hz and counted; 2 Hz is not
     let r = text(
         p.on_datagram(
@@ -433,13 +474,13 @@ fn the_world_runs_at_the_first_frames_rate_and_time_grows_by_exactly_one_step() 
         .unwrap(),
     );
     assert_eq!(number_after(&r, "timestamp"), 101.0 * dt);
-    assert_eq!(p.stats().counters.rate_mismatches, 0);
+    assert_eq!(p.stats().ardupilot().counters.rate_mismatches, 0);
     p.on_datagram(
         Duration::ZERO,
         &bytes(&ServoPacket::new(403, 101, &[1000; 16])),
         peer(50000),
     );
-    assert_eq!(p.stats().counters.rate_mismatches, 1);
+    assert_eq!(p.stats().ardupilot().counters.rate_mismatches, 1);
     assert_eq!(p.world().steps(), 102);
 }
 
@@ -470,7 +511,7 @@ fn a_repeat_is_answered_with_the_same_bytes_and_a_restart_goes_home() {
         .to_vec();
     assert_eq!(again, last, "byte for byte");
     assert_eq!(p.world().steps(), steps, "no step");
-    assert_eq!(p.stats().counters.repeats, 1);
+    assert_eq!(p.stats().ardupilot().counters.repeats, 1);
     let z = p.world().aux().ned_from_home_m.z;
     assert!(z < -0.3, "airborne: {z}");
     // ArduPilot restarts: frame 0 again
@@ -487,7 +528,11 @@ fn a_repeat_is_answered_with_the_same_bytes_and_a_restart_goes_home() {
     assert!(z.abs() < 0.1, "back on the ground at home: {z}");
     let s = p.stats();
     assert_eq!(
-        (s.sessions, s.counters.restarts, s.counters.peer_changes),
+        (
+            s.sessions,
+            s.ardupilot().counters.restarts,
+            s.ardupilot().counters.peer_changes
+        ),
         (2, 1, 1)
     );
 }
@@ -511,7 +556,8 @@ fn bad_datagrams_are_ignored_counted_and_change_nothing() {
         assert!(p.on_datagram(Duration::ZERO, d, peer(50000)).is_none());
     }
     let s = p.stats();
-    assert_eq!((s.counters.malformed, s.counters.wrong_magic), (3, 2));
+    let c = s.ardupilot().counters;
+    assert_eq!((c.malformed, c.wrong_magic), (3, 2));
     assert_eq!((s.sessions, p.world().steps()), (0, 0));
     assert!(p.on_datagram(Duration::ZERO, &good, peer(50000)).is_some());
 }
@@ -557,7 +603,7 @@ fn a_blocked_pitot_freezes_the_json_airspeed() {
         status_line: false,
         ..RunConfig::default()
     };
-    let mut p = ArduPilotPlant::new(&cfg, Duration::ZERO).expect("plant");
+    let mut p = TestPlant::new(&cfg).expect("plant");
     std::fs::remove_dir_all(&dir).ok();
     let mut airspeeds = Vec::new();
     for k in 0..200u32 {
@@ -582,7 +628,7 @@ fn an_airframe_without_a_map_cannot_run_the_ardupilot_link() {
         airframe: "cessna172".into(),
         ..RunConfig::default()
     };
-    match ArduPilotPlant::new(&cfg, Duration::ZERO) {
+    match TestPlant::new(&cfg) {
         Err(RunError::Config(e)) => assert!(e.message.contains("[ardupilot]"), "{e}"),
         Err(e) => panic!("{e}"),
         Ok(_) => panic!("sphere has no map"),

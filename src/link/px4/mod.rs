@@ -38,13 +38,31 @@
 //! every step, mag 0x1C0, baro 0x1A00 (abs pressure, pressure altitude, temperature),
 //! diff pressure 0x400 with a pitot; never bit 31 (HIL_SENSOR_UPDATED_RESET).
 //!
-//! Robustness: a non-finite or out-of-range control is counted (and held or clamped by the
-//! world's actuators); a non-finite value about to be sent is replaced (NaN -> 0, out of
-//! f32 range -> +-f32::MAX) and counted, so NaN never goes on the wire.
+//! Robustness: controls are passed on as sent; the world's channel sanitiser
+//! ([`crate::channels`]) holds a non-finite one, clamps an out-of-range one and counts both
+//! as it reads them at the step (armed only: disarmed, every channel is 0), and the host
+//! reports those counts ([`super::plant::ControlCounters`]). A non-finite value about to be
+//! sent is replaced (NaN -> 0, out of f32 range -> +-f32::MAX) and counted, so NaN never
+//! goes on the wire.
+//!
+//! # Files
+//!
+//! | file | owns |
+//! |---|---|
+//! | `mod.rs` | the session state machine of one connection ([`Px4Session`]) and the messages of a step |
+//! | `protocol.rs` | the [`super::protocol::Protocol`] of PX4 over TCP ([`Px4Tcp`]) and over UDP ([`Px4Udp`]): decoding, encoding, connections and sessions, the statistics ([`Px4Stats`]) |
+//!
+//! They may use the link's plant ([`super::plant`]: stepping, pacing, the lockstep
+//! timeout), its codec and protocol trait, and [`crate::sim`]; nothing here touches a
+//! socket.
 
-use crate::channels::RANGE_TOLERANCE;
+mod protocol;
+
+pub use protocol::{Px4Stats, Px4Tcp, Px4Udp, UDP_PEER_TIMEOUT};
+
+use super::plant::{Plant, Speed, pace};
 use crate::frames::quat_wxyz;
-use crate::sim::{CHANNELS, ChannelCommands, Param, World};
+use crate::sim::{CHANNELS, ChannelCommands, World};
 use crate::units;
 use mavlink::dialects::common::{
     COMMAND_LONG_DATA, HIL_ACTUATOR_CONTROLS_DATA, HIL_GPS_DATA, HIL_SENSOR_DATA,
@@ -53,101 +71,8 @@ use mavlink::dialects::common::{
 use mavlink::{MavHeader, MessageData};
 use std::time::Duration;
 
-/// The default lockstep timeout: after this much wall time without actuators the plant
-/// steps anyway.
-pub const DEFAULT_LOCKSTEP_TIMEOUT: Duration = Duration::from_millis(100);
-
-/// A paced plant more than this far behind its schedule re-anchors instead of bursting.
-const MAX_LAG: Duration = Duration::from_millis(50);
-
 /// The HIL_SENSOR_UPDATED bits the plant may set (bits 0..12; never 31, "reset").
 const FIELDS_MASK: u32 = 0x1FFF;
-
-/// How fast the simulation may run against the wall clock.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Speed {
-    /// A multiple of real time (1.0 = real time), > 0.
-    Factor(f64),
-    /// As fast as the autopilot answers (freewheeling at 1 x real time).
-    Max,
-}
-
-impl Default for Speed {
-    fn default() -> Self {
-        Speed::Factor(1.0)
-    }
-}
-
-impl std::str::FromStr for Speed {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        if s.eq_ignore_ascii_case("max") {
-            return Ok(Speed::Max);
-        }
-        match s.parse::<f64>() {
-            Ok(f) if f > 0.0 && f.is_finite() => Ok(Speed::Factor(f)),
-            _ => Err(format!("expected a speed factor > 0 or `max`, got `{s}`")),
-        }
-    }
-}
-
-impl std::fmt::Display for Speed {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Speed::Factor(x) => write!(f, "{x}"),
-            Speed::Max => write!(f, "max"),
-        }
-    }
-}
-
-impl Speed {
-    /// The speed a world's `SIM_SPEEDUP` asks for: a factor, or `max` for 0.
-    pub fn of(world: &World) -> Speed {
-        match world.param(Param::Speedup) {
-            k if k > 0.0 && k.is_finite() => Speed::Factor(k),
-            _ => Speed::Max,
-        }
-    }
-
-    /// The value of `SIM_SPEEDUP` for this speed (0 for `max`).
-    pub fn as_param(self) -> f64 {
-        match self {
-            Speed::Factor(k) => k,
-            Speed::Max => 0.0,
-        }
-    }
-
-    /// Wall time per step of `dt_s` while freewheeling.
-    pub fn freewheel_period(self, dt_s: f64) -> Duration {
-        match self {
-            Speed::Factor(k) => Duration::from_secs_f64(dt_s / k),
-            Speed::Max => Duration::from_secs_f64(dt_s),
-        }
-    }
-
-    /// Wall time per step in lockstep; None: no pacing.
-    pub fn lockstep_period(self, dt_s: f64) -> Option<Duration> {
-        match self {
-            Speed::Factor(k) => Some(Duration::from_secs_f64(dt_s / k)),
-            Speed::Max => None,
-        }
-    }
-}
-
-/// Settings of the PX4 link. Its pace is the world's `SIM_SPEEDUP` ([`Speed::of`]), so a
-/// ground station can change it during a run.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Px4Config {
-    pub lockstep_timeout: Duration,
-}
-
-impl Default for Px4Config {
-    fn default() -> Self {
-        Px4Config {
-            lockstep_timeout: DEFAULT_LOCKSTEP_TIMEOUT,
-        }
-    }
-}
 
 /// Where the session is in the start-up sequence.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -175,10 +100,6 @@ pub struct Px4Counters {
     pub actuators: u64,
     /// Actuator messages that answered an older step (or duplicated one): no step.
     pub stale_actuators: u64,
-    /// NaN or infinite control values received (each channel counts).
-    pub non_finite_controls: u64,
-    /// Control values outside the channel's range (motors 0..1, others -1..1).
-    pub out_of_range_controls: u64,
     pub commands: u64,
     pub heartbeats: u64,
     /// Messages PX4 has no business sending on this link, ignored.
@@ -198,8 +119,6 @@ impl Px4Counters {
         self.lockstep_timeouts += o.lockstep_timeouts;
         self.actuators += o.actuators;
         self.stale_actuators += o.stale_actuators;
-        self.non_finite_controls += o.non_finite_controls;
-        self.out_of_range_controls += o.out_of_range_controls;
         self.commands += o.commands;
         self.heartbeats += o.heartbeats;
         self.ignored_messages += o.ignored_messages;
@@ -210,7 +129,7 @@ impl Px4Counters {
 /// The state of one PX4 connection.
 #[derive(Clone, Debug)]
 pub struct Px4Session {
-    cfg: Px4Config,
+    lockstep_timeout: Duration,
     dt_s: f64,
     dt_us: u64,
     phase: Phase,
@@ -260,13 +179,14 @@ impl Guard<'_> {
 }
 
 impl Px4Session {
-    /// A new session at wall time `now`: freewheeling, the first step due at once. The
-    /// caller resets the world first (a new connection starts at home at time zero).
-    pub fn new(cfg: Px4Config, world: &World, now: Duration) -> Self {
-        let dt_s = world.dt_s();
+    /// A new session at wall time `now`: freewheeling, the first step due at once, the
+    /// plant's lockstep timeout. The caller resets the world first (a new connection
+    /// starts at home at time zero).
+    pub fn new(plant: &Plant, now: Duration) -> Self {
+        let dt_s = plant.world().dt_s();
         let dt_us = (dt_s * 1e6).round().max(1.0) as u64;
         Px4Session {
-            cfg,
+            lockstep_timeout: plant.lockstep_timeout(),
             dt_s,
             dt_us,
             phase: Phase::Freewheel,
@@ -313,7 +233,7 @@ impl Px4Session {
             Phase::Freewheel => self.next_step_at,
             Phase::Lockstep if self.pending => self.next_step_at,
             Phase::Lockstep => match self.awaiting_since {
-                Some(t) => (t + self.cfg.lockstep_timeout).max(self.next_step_at),
+                Some(t) => (t + self.lockstep_timeout).max(self.next_step_at),
                 None => self.next_step_at,
             },
         }
@@ -322,15 +242,16 @@ impl Px4Session {
     /// Do what is due at `now`: a freewheel step, a paced lockstep step, or a timeout step.
     /// At most one step per call; returns whether the world stepped. Messages to send are
     /// appended to `out`.
-    pub fn poll(&mut self, world: &mut World, now: Duration, out: &mut Vec<MavMessage>) -> bool {
+    pub fn poll(&mut self, plant: &mut Plant, now: Duration, out: &mut Vec<MavMessage>) -> bool {
         match self.phase {
             Phase::Freewheel => {
                 if now < self.next_step_at {
                     return false;
                 }
                 self.counters.freewheel_steps += 1;
-                self.step(world, out);
-                self.advance_pacing(now, Speed::of(world).freewheel_period(self.dt_s));
+                self.step(plant, out);
+                let period = Speed::of(plant.world()).freewheel_period(self.dt_s);
+                self.next_step_at = pace(self.next_step_at, period, now);
                 true
             }
             Phase::Lockstep => {
@@ -344,7 +265,7 @@ impl Px4Session {
                     let Some(since) = self.awaiting_since else {
                         return false;
                     };
-                    if now < (since + self.cfg.lockstep_timeout).max(self.next_step_at) {
+                    if now < (since + self.lockstep_timeout).max(self.next_step_at) {
                         return false;
                     }
                     self.counters.lockstep_timeouts += 1;
@@ -353,18 +274,18 @@ impl Px4Session {
                         .is_some_and(|t| now < t + Duration::from_secs(1));
                     if !quiet {
                         tracing::warn!(
-                            sim_time_s = world.time_s(),
+                            sim_time_s = plant.world().time_s(),
                             timeouts = self.counters.lockstep_timeouts,
                             "no HIL_ACTUATOR_CONTROLS within {} ms: stepping anyway with the last controls",
-                            self.cfg.lockstep_timeout.as_millis()
+                            self.lockstep_timeout.as_millis()
                         );
                         self.last_timeout_warning = Some(now);
                     }
                 }
-                self.step(world, out);
+                self.step(plant, out);
                 self.awaiting_since = Some(now);
-                if let Some(p) = Speed::of(world).lockstep_period(self.dt_s) {
-                    self.advance_pacing(now, p);
+                if let Some(p) = Speed::of(plant.world()).lockstep_period(self.dt_s) {
+                    self.next_step_at = pace(self.next_step_at, p, now);
                 } else {
                     self.next_step_at = now;
                 }
@@ -376,14 +297,14 @@ impl Px4Session {
     /// Handle one message from PX4 at `now`; returns whether the world stepped.
     pub fn on_message(
         &mut self,
-        world: &mut World,
+        plant: &mut Plant,
         now: Duration,
         header: &MavHeader,
         message: &MavMessage,
         out: &mut Vec<MavMessage>,
     ) -> bool {
         match message {
-            MavMessage::HIL_ACTUATOR_CONTROLS(d) => self.on_actuators(world, now, d, out),
+            MavMessage::HIL_ACTUATOR_CONTROLS(d) => self.on_actuators(plant, now, d, out),
             MavMessage::COMMAND_LONG(c) => {
                 self.counters.commands += 1;
                 self.on_command(header, c, out);
@@ -410,7 +331,7 @@ impl Px4Session {
 
     fn on_actuators(
         &mut self,
-        world: &mut World,
+        plant: &mut Plant,
         now: Duration,
         d: &HIL_ACTUATOR_CONTROLS_DATA,
         out: &mut Vec<MavMessage>,
@@ -418,23 +339,14 @@ impl Px4Session {
         self.counters.actuators += 1;
         let armed = d.mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED);
         let mut channels = [0.0; CHANNELS];
-        let actuators = world.actuators();
-        for (ch, (&u, slot)) in d.controls.iter().zip(channels.iter_mut()).enumerate() {
-            let u = u as f64;
-            if !u.is_finite() {
-                self.counters.non_finite_controls += 1;
-            } else {
-                let (lo, hi) = actuators.role(ch).range();
-                if u < lo - RANGE_TOLERANCE || u > hi + RANGE_TOLERANCE {
-                    self.counters.out_of_range_controls += 1;
-                }
+        if armed {
+            // taken as sent: the world's channel sanitiser holds non-finite values, clamps
+            // out-of-range ones and counts both when it reads them at the step
+            for (&u, slot) in d.controls.iter().zip(channels.iter_mut()) {
+                *slot = u as f64;
             }
-            // non-finite values go on: the actuators hold the channel's last good value
-            *slot = u;
         }
-        if !armed {
-            channels = [0.0; CHANNELS];
-        }
+        let world = plant.world();
         if armed != self.armed {
             tracing::info!(
                 sim_time_s = world.time_s(),
@@ -466,7 +378,7 @@ impl Px4Session {
                 }
             }
         }
-        self.poll(world, now, out)
+        self.poll(plant, now, out)
     }
 
     fn on_command(&mut self, header: &MavHeader, c: &COMMAND_LONG_DATA, out: &mut Vec<MavMessage>) {
@@ -498,20 +410,14 @@ impl Px4Session {
     }
 
     /// Step the world once with the held controls and queue the step's messages.
-    fn step(&mut self, world: &mut World, out: &mut Vec<MavMessage>) {
+    fn step(&mut self, plant: &mut Plant, out: &mut Vec<MavMessage>) {
         let channels = if self.armed {
             self.channels
         } else {
             [0.0; CHANNELS]
         };
-        world.step(&channels, self.armed);
-        self.emit(world, out);
-    }
-
-    /// Earliest time of the next step, `period` after this one, re-anchored when behind.
-    fn advance_pacing(&mut self, now: Duration, period: Duration) {
-        let next = self.next_step_at + period;
-        self.next_step_at = if next + MAX_LAG < now { now } else { next };
+        plant.step(&channels, self.armed);
+        self.emit(plant.world(), out);
     }
 
     /// The messages of the step just taken: GPS (if a fix came), ground truth (if due),

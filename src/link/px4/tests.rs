@@ -1,7 +1,8 @@
 //! The lockstep state machine driven with fake wall time (no sockets, no clock).
 use super::*;
+use crate::link::plant::DEFAULT_LOCKSTEP_TIMEOUT;
 use crate::link::{RunConfig, world_for};
-use crate::sim::Source;
+use crate::sim::{Param, Source};
 
 const DT_US: u64 = 4000;
 const HDR: MavHeader = MavHeader {
@@ -14,13 +15,19 @@ fn ms(x: u64) -> Duration {
     Duration::from_millis(x)
 }
 
-fn setup(speed: Speed) -> (World, Px4Session) {
+/// The plant around `world`: no log, the default lockstep timeout.
+fn plant(world: World) -> Plant {
+    Plant::new(world, None, 50.0, DEFAULT_LOCKSTEP_TIMEOUT).expect("no log to open")
+}
+
+fn setup(speed: Speed) -> (Plant, Px4Session) {
     let mut world = world_for(&RunConfig::default()).expect("quadx at home");
     world
         .set_param(Param::Speedup, speed.as_param(), Source::CommandLine)
         .expect("a valid speed");
-    let s = Px4Session::new(Px4Config::default(), &world, Duration::ZERO);
-    (world, s)
+    let plant = plant(world);
+    let s = Px4Session::new(&plant, Duration::ZERO);
+    (plant, s)
 }
 
 fn sensors(out: &[MavMessage]) -> Vec<HIL_SENSOR_DATA> {
@@ -46,7 +53,7 @@ fn actuators(time_usec: u64, u: f32, armed: bool) -> MavMessage {
 }
 
 /// Freewheel until `n` sensors went out (fake time in 4 ms steps).
-fn freewheel(world: &mut World, s: &mut Px4Session, n: usize) -> (Duration, Vec<MavMessage>) {
+fn freewheel(world: &mut Plant, s: &mut Px4Session, n: usize) -> (Duration, Vec<MavMessage>) {
     let mut out = Vec::new();
     let mut now = Duration::ZERO;
     while sensors(&out).len() < n {
@@ -228,8 +235,8 @@ fn an_airframe_with_a_pitot_flags_diff_pressure_at_its_rate() {
         ..RunConfig::default()
     })
     .expect("plane at home");
-    let mut w = world;
-    let mut s = Px4Session::new(Px4Config::default(), &w, Duration::ZERO);
+    let mut w = plant(world);
+    let mut s = Px4Session::new(&w, Duration::ZERO);
     let mut out = Vec::new();
     for k in 0..250u64 {
         s.poll(&mut w, ms(4 * k), &mut out);
@@ -264,15 +271,16 @@ fn nan_and_out_of_range_controls_are_counted_and_never_reach_the_output() {
         d.controls[3] = -0.5; // a motor below 0
     }
     assert!(s.on_message(&mut w, now, &HDR, &m, &mut out));
-    assert_eq!(s.counters.non_finite_controls, 2);
-    assert_eq!(s.counters.out_of_range_controls, 2);
+    // counted once, by the world's channel sanitiser (quadx: channels 0..3 are motors)
+    assert_eq!(w.controls().non_finite, 2);
+    assert_eq!(w.controls().out_of_range, 2);
     for _ in 0..20 {
         if let MavMessage::HIL_ACTUATOR_CONTROLS(d) = &mut m {
             d.time_usec = s.last_sensor_time_us();
         }
         assert!(s.on_message(&mut w, now, &HDR, &m, &mut out));
     }
-    assert_eq!(s.counters.non_finite_controls, 42);
+    assert_eq!(w.controls().non_finite, 42);
     for d in sensors(&out) {
         let v = [
             d.xacc,
@@ -286,7 +294,7 @@ fn nan_and_out_of_range_controls_are_counted_and_never_reach_the_output() {
         ];
         assert!(v.iter().all(|x| x.is_finite()));
     }
-    assert!(w.state().is_finite());
+    assert!(w.world().state().is_finite());
     assert_eq!(s.counters.non_finite_outputs, 0);
 }
 
@@ -300,9 +308,9 @@ fn disarmed_controls_are_zero_whatever_was_sent() {
     assert!(!s.armed());
     assert!(s.channels().iter().all(|c| *c == 0.0));
     assert!(
-        w.propulsor_states().iter().all(|p| p.value == 0.0),
+        w.world().propulsor_states().iter().all(|p| p.value == 0.0),
         "{:?}",
-        w.propulsor_states()
+        w.world().propulsor_states()
     );
 }
 
