@@ -707,39 +707,24 @@ fn the_sixdof_run_binary_answers_on_9002_plus_10_n() {
 }
 
 #[test]
-fn the_binary_refuses_a_gcs_and_an_airframe_without_a_channel_map() {
-    // Each refusal names its own cause (src/link/mod.rs check_ardupilot_options and
-    // src/link/ardupilot.rs ServoMap): the message that belongs to the other case must not do.
-    for (args, what, says) in [
-        (
-            vec!["--gcs", "udp:127.0.0.1:14550"],
-            "--gcs is for the PX4 links",
-            "--gcs: serves the PX4 links only",
-        ),
-        (
-            vec!["--airframe", "cessna172"],
-            "no [ardupilot] map",
-            "the airframe has no [ardupilot] table",
-        ),
-    ] {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_sixdof"))
-            .args([
-                "run",
-                "--link",
-                "ardupilot-json",
-                "--instance",
-                "88",
-                "--quiet",
-            ])
-            .args(&args)
-            .output()
-            .expect("run sixdof");
-        assert_eq!(
-            out.status.code(),
-            Some(2),
-            "{what}: exit code 2 (bad input)"
-        );
-        let err = text(&out.stderr);
-        assert!(err.contains(says), "{what}: expected {says:?} in {err}");
-    }
+fn the_binary_refuses_an_airframe_without_a_channel_map() {
+    // The refusal names its cause (src/link/ardupilot/link.rs missing_map). A ground station
+    // (--gcs) is served beside this link too: tests/params_link.rs.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sixdof"))
+        .args([
+            "run",
+            "--link",
+            "ardupilot-json",
+            "--instance",
+            "88",
+            "--quiet",
+            "--airframe",
+            "cessna172",
+        ])
+        .output()
+        .expect("run sixdof");
+    assert_eq!(out.status.code(), Some(2), "exit code 2 (bad input)");
+    let err = text(&out.stderr);
+    let says = "the airframe has no [ardupilot] table";
+    assert!(err.contains(says), "expected {says:?} in {err}");
 }

@@ -452,3 +452,91 @@ fn out_of_range_and_unknown_parameters_are_refused_with_a_statustext() {
     let stats = plant.stop().unwrap();
     assert_eq!((stats.params.sets, stats.params.refused), (2, 2));
 }
+
+/// The ground station beside the ArduPilot JSON link (`--link ardupilot-json --gcs`): the
+/// plant's telemetry arrives (HEARTBEAT of system 200 + instance, a fixed wing), a wind set
+/// with PARAM_SET shows in the next JSON replies as the plane's pitot airspeed (at rest on
+/// its gear, nose north and 8 deg up: an 8 m/s wind from the north reads 8 cos 8 deg =
+/// 7.92 m/s along the probe), and manual control and arming are refused: ArduPilot flies.
+#[test]
+fn a_ground_station_beside_the_ardupilot_link_sets_the_wind_and_cannot_fly() {
+    use mavlink::dialects::common::{COMMAND_LONG_DATA, MANUAL_CONTROL_DATA, MavCmd, MavType};
+    use sixdof::link::LinkKind;
+    use sixdof::link::ardupilot::ServoPacket;
+
+    let instance = 95;
+    let mut gcs = Gcs::bind();
+    let plant = link::spawn(RunConfig {
+        instance,
+        airframe: "plane".into(),
+        link: LinkKind::ArduPilotJson,
+        gcs: Some(gcs.addr()),
+        status_line: false,
+        ..RunConfig::default()
+    })
+    .expect("the plant starts");
+    let heartbeat = gcs.receive_until(Duration::from_secs(3), |m| {
+        matches!(m, MavMessage::HEARTBEAT(_))
+    });
+    let Some(MavMessage::HEARTBEAT(h)) = heartbeat.last() else {
+        panic!("no HEARTBEAT: {heartbeat:?}")
+    };
+    assert_eq!(h.mavtype, MavType::MAV_TYPE_FIXED_WING);
+
+    // ArduPlane: SERVO1 aileron, 2 elevator, 3 throttle, 4 rudder; 400 Hz frames
+    let ap = UdpSocket::bind("127.0.0.1:0").unwrap();
+    ap.set_read_timeout(Some(Duration::from_secs(2))).unwrap();
+    let mut frame_count = 0;
+    let mut airspeed = || {
+        let mut b = Vec::new();
+        ServoPacket::new(400, frame_count, &[1500, 1500, 1000, 1500]).encode(&mut b);
+        frame_count += 1;
+        ap.send_to(&b, plant.endpoints.px4_local).unwrap();
+        let mut buf = [0u8; 4096];
+        let (n, _) = ap.recv_from(&mut buf).expect("a JSON reply");
+        let reply = std::str::from_utf8(&buf[..n]).expect("ASCII");
+        let i = reply.find("\"airspeed\":").expect("the plane has a pitot") + 11;
+        let end = i + reply[i..].find('}').unwrap();
+        reply[i..end].parse::<f64>().expect("a number")
+    };
+    for _ in 0..10 {
+        assert!(airspeed() < 0.01, "still air");
+    }
+    gcs.set_ok(id(instance), "SIM_WIND_SPD", 8.0);
+    let mut v = 0.0;
+    for _ in 0..40 {
+        v = airspeed();
+    }
+    assert!((v - 7.92).abs() < 0.1, "pitot airspeed in the wind: {v}");
+
+    let mut out = Vec::new();
+    for m in [
+        MavMessage::MANUAL_CONTROL(MANUAL_CONTROL_DATA {
+            z: 1000,
+            target: id(instance),
+            ..MANUAL_CONTROL_DATA::DEFAULT
+        }),
+        MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+            command: MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+            param1: 1.0,
+            target_system: id(instance),
+            ..COMMAND_LONG_DATA::DEFAULT
+        }),
+    ] {
+        out.clear();
+        gcs.encoder.encode(&m, &mut out);
+        gcs.socket.send_to(&out, gcs.plant.unwrap()).unwrap();
+    }
+    gcs.receive_until(Duration::from_secs(2), |m| {
+        matches!(m, MavMessage::COMMAND_ACK(_))
+    });
+    let stats = plant.stop().unwrap();
+    assert_eq!(stats.gcs.refused_while_px4, 2, "{:?}", stats.gcs);
+    assert_eq!(stats.gcs.manual_controls, 0);
+    assert_eq!(
+        stats.free_run_steps, 0,
+        "nobody but ArduPilot steps the world"
+    );
+    assert_eq!(stats.params.sets, 1);
+    assert_eq!(stats.ardupilot().counters.frames, 50);
+}

@@ -12,7 +12,8 @@
 //! Flying from the GCS. With no autopilot connected, the plant free-runs in real time and a
 //! GCS can fly it open loop: `COMMAND_LONG` MAV_CMD_COMPONENT_ARM_DISARM (400, param1 1/0)
 //! arms and disarms, `MANUAL_CONTROL` moves the channels (addressed to the plant's system id
-//! or to 0). While PX4 is connected both are refused (the autopilot flies), counted.
+//! or to 0). While an autopilot flies (PX4 connected, and always on the ArduPilot link) both
+//! are refused, counted.
 //!
 //! The manual mapping ([`ManualMixer`]), with the sticks normalised from +-1000: x pitch
 //! (forward = nose down), y roll (right = right wing down), z throttle (0..1000 -> 0..1;
@@ -225,7 +226,8 @@ impl ManualMixer {
 pub struct GcsCounters {
     pub messages_sent: u64,
     pub manual_controls: u64,
-    /// MANUAL_CONTROL or arm commands refused because an autopilot is connected.
+    /// MANUAL_CONTROL or arm commands refused because an autopilot flies (PX4 connected,
+    /// or the ArduPilot link).
     pub refused_while_px4: u64,
     pub commands: u64,
     /// Messages for another system, or of a kind the plant does not handle.
@@ -325,7 +327,7 @@ impl Gcs {
         target == 0 || target == self.system_id
     }
 
-    /// Handle one message from the GCS. `px4_connected`: the autopilot flies, manual
+    /// Handle one message from the GCS. `px4_connected`: an autopilot flies, manual
     /// control and arming are refused.
     pub fn on_message(
         &mut self,

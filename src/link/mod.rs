@@ -22,7 +22,7 @@
 //! | `--home` | `47.397742,8.545594,488` | start position, deg, deg, m above the WGS-84 ellipsoid; the vehicle starts at rest on its gear (or launch cradle) there (flat Earth) |
 //! | `--world` | none | a world file instead of `--home`: where and how the vehicle starts (in the air too) and the environment; see below |
 //! | `--seed` | 0 | seed of the sensor noise and turbulence (default: the world file's `[environment] seed`, else 0) |
-//! | `--gcs` | none | `udp:HOST:PORT` (or `HOST:PORT`): ground-station telemetry, e.g. `udp:127.0.0.1:14550` for QGroundControl or MAVProxy; see [`gcs`]. PX4 links only (ArduPilot serves the ground station itself): an error with `ardupilot-json` |
+//! | `--gcs` | none | `udp:HOST:PORT` (or `HOST:PORT`): the plant as a MAVLink system of its own (id 200 + N), e.g. `udp:127.0.0.1:14551` for QGroundControl or MAVProxy: telemetry and the simulation parameters ([`params`], docs/params.md) on every link; with no PX4 connected, MANUAL_CONTROL and arming fly it ([`gcs`]). With `ardupilot-json` ArduPilot flies: manual control and arming are refused, and the ground station that flies the vehicle connects to ArduPilot's own ports |
 //! | `--log` | none | CSV log (the columns of `sixdof fly`) at 50 rows per simulated second; a new file per autopilot session (`log.csv`, `log-2.csv`, ...) |
 //! | `--bind` | `127.0.0.1` | the address the plant binds (loopback unless told otherwise) |
 //! | `--lockstep-timeout-ms` | 100 | step anyway after this much wall time without HIL_ACTUATOR_CONTROLS (PX4 links; ArduPilot's lockstep never steps without a frame) |
@@ -434,26 +434,16 @@ impl Drop for PlantHandle {
     }
 }
 
-/// The run options the ArduPilot link cannot honour: `--gcs` is an error (ArduPilot serves
-/// its ground station itself); `--speed` is ignored (ArduPilot paces the lockstep), and so
-/// is `--lockstep-timeout-ms` (ArduPilot's lockstep never steps without a frame).
-fn check_ardupilot_options(cfg: &RunConfig) -> Result<(), RunError> {
-    if cfg.gcs.is_some() {
-        return Err(RunError::Config(ConfigError {
-            file: "<command line>".into(),
-            line: 0,
-            column: 0,
-            key: "--gcs".into(),
-            message: "serves the PX4 links only; with --link ardupilot-json connect the ground station to ArduPilot (MAVProxy / QGroundControl on its own ports)".into(),
-        }));
-    }
+/// The run options the ArduPilot link cannot honour: `--speed` is ignored (ArduPilot paces
+/// the lockstep), and so is `--lockstep-timeout-ms` (ArduPilot's lockstep never steps
+/// without a frame).
+fn check_ardupilot_options(cfg: &RunConfig) {
     if cfg.speed != Speed::default() {
         tracing::info!(
             speed = %cfg.speed,
             "--speed is ignored with ardupilot-json: ArduPilot paces the lockstep (SIM_SPEEDUP)"
         );
     }
-    Ok(())
 }
 
 /// What to do with a host once its sockets are bound: run it on a thread of its own
@@ -475,7 +465,7 @@ fn start<L: Launch>(cfg: &RunConfig, how: L) -> Result<L::Output, RunError> {
         LinkKind::Px4Tcp => start_with(cfg, px4::Px4Tcp::new(), world_for(cfg)?, how),
         LinkKind::Px4Udp => start_with(cfg, px4::Px4Udp::new(), world_for(cfg)?, how),
         LinkKind::ArduPilotJson => {
-            check_ardupilot_options(cfg)?;
+            check_ardupilot_options(cfg);
             let (protocol, world) = ArduPilotLink::new(cfg)?;
             start_with(cfg, protocol, world, how)
         }
