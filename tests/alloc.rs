@@ -4,33 +4,12 @@
 //! step, counted by a global allocator that counts every allocation of this test binary
 //! (one test, so no other thread allocates meanwhile).
 
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
+
+use counting_alloc::allocations as count;
 use sixdof::sim::{Scenario, World};
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
-use std::sync::atomic::{AtomicU64, Ordering};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 fn world(text: &str) -> (World, Scenario) {
     let s = Scenario::from_toml("<alloc>", text, Path::new(".")).expect("scenario");
@@ -48,20 +27,14 @@ fn allocations(world: &mut World, scenario: &Scenario, warm_up: u64, steps: u64)
         }
     };
     run(world, warm_up);
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = count();
     run(world, steps);
-    ALLOCATIONS.load(Ordering::Relaxed) - before
+    count() - before
 }
 
 #[test]
 fn world_step_allocates_nothing_after_warm_up() {
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    std::hint::black_box(vec![0u8; 16]);
-    assert_eq!(
-        ALLOCATIONS.load(Ordering::Relaxed),
-        before + 1,
-        "the counter counts"
-    );
+    counting_alloc::assert_counting();
     let cruise = std::fs::read_to_string("tests/scenarios/airframe_cessna172_cruise.toml")
         .expect("scenario")
         + "\n[environment.wind]\nsteady_ned_mps = [3.0, -2.0, 0.0]\n[environment.wind.turbulence]\nseverity = \"moderate\"\n";
