@@ -1,10 +1,10 @@
-//! One PX4 lockstep cycle through the link host allocates nothing once warmed up: a
+//! One lockstep cycle through the link host allocates nothing once warmed up: a PX4
 //! HIL_ACTUATOR_CONTROLS frame (armed, the motors spinning below hover, so the quadx stays
 //! on its gear) handed to the host as the transport hands it (a TCP read, a UDP datagram),
 //! decoded by the protocol, the world stepped, the HIL_SENSOR (and every 25th step
-//! HIL_GPS) reply encoded into the host's outbox; no sockets. Counted by a global
-//! allocator that counts every allocation of this test binary (one test, so no other
-//! thread allocates meanwhile).
+//! HIL_GPS) reply encoded into the host's outbox; and an ArduPilot servo packet answered
+//! with its JSON line. No sockets. Counted by a global allocator that counts every
+//! allocation of this test binary (one test, so no other thread allocates meanwhile).
 
 #[path = "common/counting_alloc.rs"]
 mod counting_alloc;
@@ -15,10 +15,11 @@ use mavlink::dialects::common::{
     HIL_ACTUATOR_CONTROLS_DATA, HIL_GPS_DATA, HIL_SENSOR_DATA, HilActuatorControlsFlags,
     MavMessage, MavModeFlag,
 };
+use sixdof::link::ardupilot::{ArduPilotLink, ServoPacket};
 use sixdof::link::codec::{self, Encoder, Parsed};
 use sixdof::link::host::{Host, HostConfig, Outbox};
 use sixdof::link::px4::{Px4Session, Px4Tcp, Px4Udp};
-use sixdof::link::{self, Protocol, RunConfig, Speed};
+use sixdof::link::{self, LinkKind, Protocol, RunConfig, Speed};
 use std::net::SocketAddr;
 use std::time::Duration;
 
@@ -130,7 +131,7 @@ fn measure<P: Protocol>(
 }
 
 #[test]
-fn a_px4_lockstep_cycle_through_the_host_allocates_nothing_after_warm_up() {
+fn lockstep_cycles_through_the_host_allocate_nothing_after_warm_up() {
     counting_alloc::assert_counting();
     assert_eq!(HIL_SENSOR_DATA::ID, 107);
     assert_eq!(HIL_GPS_DATA::ID, 113);
@@ -147,4 +148,44 @@ fn a_px4_lockstep_cycle_through_the_host_allocates_nothing_after_warm_up() {
     let (n, sensors, _) = measure(udp, |p| p.session().expect("started"), 1000, 2000);
     assert_eq!(sensors, 2000);
     assert_eq!(n, 0, "UDP: {n} allocations in 2000 lockstep cycles");
+
+    let n = ardupilot(1000, 2000);
+    assert_eq!(n, 0, "ArduPilot JSON: {n} allocations in 2000 frames");
+}
+
+/// Allocations in `n` ArduPilot frames after `warm_up` (the quadx's motors below hover).
+fn ardupilot(warm_up: u32, n: u32) -> u64 {
+    let cfg = RunConfig {
+        link: LinkKind::ArduPilotJson,
+        status_line: false,
+        ..RunConfig::default()
+    };
+    let (protocol, world) = ArduPilotLink::new(&cfg).expect("quadx has a channel map");
+    let mut host =
+        Host::new(world, protocol, &HostConfig::of(&cfg), Duration::ZERO).expect("no log to open");
+    let mut out = Outbox::new();
+    let mut packet = Vec::with_capacity(128);
+    let peer = SocketAddr::from(([127, 0, 0, 1], 50000));
+    let mut frame = |k: u32, host: &mut Host<ArduPilotLink>| {
+        packet.clear();
+        ServoPacket::new(1200, k, &[1300; 4]).encode(&mut packet);
+        host.receive(Duration::ZERO, &packet, peer, &mut out);
+        let (reply, to) = out.autopilot.iter().next().expect("a reply");
+        assert!(reply.starts_with(b"\n{\"timestamp\":") && to == Some(peer));
+        out.clear();
+    };
+    for k in 0..warm_up {
+        frame(k, &mut host);
+    }
+    let before = count();
+    for k in warm_up..warm_up + n {
+        frame(k, &mut host);
+    }
+    let allocations = count() - before;
+    assert!(host.armed());
+    assert_eq!(
+        host.stats().ardupilot().counters.frames,
+        (warm_up + n) as u64
+    );
+    allocations
 }
