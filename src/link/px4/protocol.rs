@@ -173,6 +173,40 @@ impl Px4Link {
     }
 }
 
+/// The [`Protocol`] queries both transports answer alike: from the session, and from the
+/// counts of their decoder (`self.codec()`).
+macro_rules! px4_queries {
+    () => {
+        fn next_deadline(&self) -> Duration {
+            self.link.next_deadline()
+        }
+
+        fn manual_control(&self) -> bool {
+            self.link.session.is_none()
+        }
+
+        fn armed(&self) -> bool {
+            self.link.armed()
+        }
+
+        fn health(&self) -> LinkHealth {
+            let c = self.codec();
+            LinkHealth {
+                frames: c.frames,
+                errors: c.errors(),
+            }
+        }
+
+        fn stats(&self) -> AutopilotStats {
+            AutopilotStats::Px4(self.link.stats(self.codec()))
+        }
+
+        fn status(&self, plant: &Plant) -> Status {
+            self.link.status(plant, self.codec())
+        }
+    };
+}
+
 /// PX4 over TCP: the plant is the server on `4560 + N`, one connection at a time.
 #[derive(Debug)]
 pub struct Px4Tcp {
@@ -240,33 +274,7 @@ impl Protocol for Px4Tcp {
         self.link.poll(now, plant, out);
     }
 
-    fn next_deadline(&self) -> Duration {
-        self.link.next_deadline()
-    }
-
-    fn manual_control(&self) -> bool {
-        self.link.session.is_none()
-    }
-
-    fn armed(&self) -> bool {
-        self.link.armed()
-    }
-
-    fn health(&self) -> LinkHealth {
-        let c = self.codec();
-        LinkHealth {
-            frames: c.frames,
-            errors: c.errors(),
-        }
-    }
-
-    fn stats(&self) -> AutopilotStats {
-        AutopilotStats::Px4(self.link.stats(self.codec()))
-    }
-
-    fn status(&self, plant: &Plant) -> Status {
-        self.link.status(plant, self.codec())
-    }
+    px4_queries!();
 }
 
 /// PX4 over UDP: PX4 binds `14560 + N`, the plant sends to it and takes its replies.
@@ -296,6 +304,10 @@ impl Px4Udp {
     /// The autopilot's session (there is always one once started).
     pub fn session(&self) -> Option<&Px4Session> {
         self.link.session.as_ref()
+    }
+
+    fn codec(&self) -> CodecCounters {
+        self.codec
     }
 }
 
@@ -331,30 +343,5 @@ impl Protocol for Px4Udp {
         self.link.poll(now, plant, out);
     }
 
-    fn next_deadline(&self) -> Duration {
-        self.link.next_deadline()
-    }
-
-    fn manual_control(&self) -> bool {
-        self.link.session.is_none()
-    }
-
-    fn armed(&self) -> bool {
-        self.link.armed()
-    }
-
-    fn health(&self) -> LinkHealth {
-        LinkHealth {
-            frames: self.codec.frames,
-            errors: self.codec.errors(),
-        }
-    }
-
-    fn stats(&self) -> AutopilotStats {
-        AutopilotStats::Px4(self.link.stats(self.codec))
-    }
-
-    fn status(&self, plant: &Plant) -> Status {
-        self.link.status(plant, self.codec)
-    }
+    px4_queries!();
 }
