@@ -2,6 +2,7 @@
 //! propulsor snippets.
 #![allow(dead_code)]
 
+pub mod propulsion_fixtures;
 pub mod px4;
 
 use sixdof::propulsion::{Propulsor, PropulsorConfig, build_propulsors};
