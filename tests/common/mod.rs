@@ -4,6 +4,7 @@
 
 pub mod propulsion_fixtures;
 pub mod px4;
+pub mod sensor_fixtures;
 
 use sixdof::propulsion::{Propulsor, PropulsorConfig, build_propulsors};
 use sixdof::sim::Scenario;
