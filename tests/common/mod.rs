@@ -2,6 +2,7 @@
 //! propulsor snippets.
 #![allow(dead_code)]
 
+pub mod ground_fixtures;
 pub mod propulsion_fixtures;
 pub mod px4;
 pub mod sensor_fixtures;
