@@ -5,6 +5,7 @@
 pub mod ground_fixtures;
 pub mod propulsion_fixtures;
 pub mod px4;
+pub mod px4_plant;
 pub mod sensor_fixtures;
 
 use sixdof::propulsion::{Propulsor, PropulsorConfig, build_propulsors};
