@@ -1,5 +1,8 @@
 //! Helpers shared by the integration tests: oracle CSV reading, scenario loading and
-//! propulsor snippets.
+//! propulsor snippets. The submodules: `px4` the fake PX4 the link tests play, `px4_plant`
+//! the plant as tests/link_px4_*.rs run it, and the fixtures of tests/ground_*.rs,
+//! tests/propulsion_*.rs and tests/sensors_*.rs (`ground_fixtures`, `propulsion_fixtures`,
+//! `sensor_fixtures`).
 #![allow(dead_code)]
 
 pub mod ground_fixtures;
