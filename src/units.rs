@@ -87,6 +87,11 @@ pub fn pa_to_hpa(pa: f64) -> f64 {
     pa / PA_PER_HPA
 }
 
+/// Kelvin to degrees Celsius (HIL_SENSOR.temperature).
+pub fn kelvin_to_degc(k: f64) -> f64 {
+    k - KELVIN_AT_0C
+}
+
 /// Tesla to gauss (HIL_SENSOR.xmag..zmag).
 pub fn tesla_to_gauss(t: f64) -> f64 {
     t * GAUSS_PER_TESLA

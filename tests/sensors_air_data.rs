@@ -32,9 +32,15 @@ fn at_rest_barometer_reads_isa_at_488_m() {
     let p_isa_hpa = 1013.25 * (t_isa / 288.15).powf(gmr / 0.0065);
     let cfg = SensorsConfig::default();
     let r = run(&cfg, 3, 60.0, level_at_rest);
-    let p = axis(&r, |s| s.baro.updated.then_some(s.baro.value.pressure_hpa));
+    let p = axis(&r, |s| {
+        s.baro
+            .updated
+            .then_some(sixdof::units::pa_to_hpa(s.baro.value.pressure_pa))
+    });
     let t = axis(&r, |s| {
-        s.baro.updated.then_some(s.baro.value.temperature_degc)
+        s.baro
+            .updated
+            .then_some(sixdof::units::kelvin_to_degc(s.baro.value.temperature_k))
     });
     let alt = axis(&r, |s| {
         s.baro.updated.then_some(s.baro.value.pressure_alt_m)
@@ -88,9 +94,7 @@ fn barometer_noise_std_and_allan_deviation_match_the_configuration() {
     // 300 s at 50 Hz = 15 000 samples, as for the IMU channels.
     let cfg = SensorsConfig::default();
     let r = run(&cfg, 8, 300.0, level_at_rest);
-    let y = axis(&r, |s| {
-        s.baro.updated.then_some(s.baro.value.pressure_hpa * 100.0)
-    });
+    let y = axis(&r, |s| s.baro.updated.then_some(s.baro.value.pressure_pa));
     assert_eq!(y.len(), 15_000);
     check_white_channel(
         "baro",
@@ -116,7 +120,7 @@ fn diff_pressure_is_half_rho_v_squared_along_the_pitot_axis() {
     let dp = axis(&r, |s| {
         s.airspeed
             .filter(|a| a.updated)
-            .map(|a| a.value.diff_pressure_hpa * 100.0)
+            .map(|a| a.value.diff_pressure_pa)
     });
     assert_eq!(dp.len(), 100);
     let expected = 0.5 * rho * 25.0 * 25.0;
@@ -134,7 +138,7 @@ fn diff_pressure_is_half_rho_v_squared_along_the_pitot_axis() {
     let dp = axis(&r, |s| {
         s.airspeed
             .filter(|a| a.updated)
-            .map(|a| a.value.diff_pressure_hpa * 100.0)
+            .map(|a| a.value.diff_pressure_pa)
     });
     assert!((mean(&dp) - 0.5 * rho * 9.0).abs() < 0.5);
 }

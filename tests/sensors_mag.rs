@@ -95,7 +95,9 @@ fn at_rest_magnetometer_reads_wmm2025_at_home() {
     let reference = Vec3::new(0.21524477, 0.01353569, 0.43309667);
     let m = Vec3::from_fn(|i, _| {
         mean(&axis(&r, |s| {
-            s.mag.updated.then_some(s.mag.value.field_b_gauss[i])
+            s.mag
+                .updated
+                .then_some(sixdof::units::tesla_to_gauss(s.mag.value.field_b_t[i]))
         }))
     });
     let n = r.iter().filter(|s| s.mag.updated).count();
@@ -121,7 +123,9 @@ fn yawing_90_degrees_rotates_the_magnetometer_x_y() {
         let r = run(&cfg, 10, 2.0, |t| at_rest(t, q));
         Vec3::from_fn(|i, _| {
             mean(&axis(&r, |s| {
-                s.mag.updated.then_some(s.mag.value.field_b_gauss[i])
+                s.mag
+                    .updated
+                    .then_some(sixdof::units::tesla_to_gauss(s.mag.value.field_b_t[i]))
             }))
         })
     };
@@ -144,7 +148,9 @@ fn hard_and_soft_iron_distort_the_field() {
     let r = run(&cfg, 11, 5.0, level_at_rest);
     let m = Vec3::from_fn(|i, _| {
         mean(&axis(&r, |s| {
-            s.mag.updated.then_some(s.mag.value.field_b_gauss[i])
+            s.mag
+                .updated
+                .then_some(sixdof::units::tesla_to_gauss(s.mag.value.field_b_t[i]))
         }))
     });
     assert!((m - expected).abs().max() < 1e-3, "{m:?} vs {expected:?}");

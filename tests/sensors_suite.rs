@@ -14,10 +14,10 @@ mod common;
 use common::sensor_fixtures::{DT, adis16448_config, axis, level_at_rest, run, with_pitot};
 use serde::Deserialize;
 use sixdof::frames::Vec3;
+use sixdof::link::px4::fields::{HIL_SENSOR_ACCEL, HIL_SENSOR_GYRO, hil_sensor_fields_updated};
 use sixdof::sensors::imu::{ACCEL_LSB_MPS2, GYRO_LSB_RADPS};
 use sixdof::sensors::{
-    AccelConfig, AirspeedConfig, GpsOutage, HIL_SENSOR_ACCEL, HIL_SENSOR_GYRO, SensorReadings,
-    Sensors, SensorsConfig,
+    AccelConfig, AirspeedConfig, GpsOutage, SensorReadings, Sensors, SensorsConfig,
 };
 use sixdof::sim::trim::{TrimRequest, trim, world_over};
 
@@ -51,22 +51,26 @@ fn no_channel_repeats_a_value_100_times_in_a_row() {
         channels.push((
             format!("mag[{i}]"),
             axis(&r, |s| {
-                s.mag.updated.then_some(f32v(s.mag.value.field_b_gauss[i]))
+                s.mag.updated.then_some(f32v(sixdof::units::tesla_to_gauss(
+                    s.mag.value.field_b_t[i],
+                )))
             }),
         ));
     }
     channels.push((
         "pressure".into(),
         axis(&r, |s| {
-            s.baro.updated.then_some(f32v(s.baro.value.pressure_hpa))
+            s.baro
+                .updated
+                .then_some(f32v(sixdof::units::pa_to_hpa(s.baro.value.pressure_pa)))
         }),
     ));
     channels.push((
         "temperature".into(),
         axis(&r, |s| {
-            s.baro
-                .updated
-                .then_some(f32v(s.baro.value.temperature_degc))
+            s.baro.updated.then_some(f32v(sixdof::units::kelvin_to_degc(
+                s.baro.value.temperature_k,
+            )))
         }),
     ));
     channels.push((
@@ -80,7 +84,7 @@ fn no_channel_repeats_a_value_100_times_in_a_row() {
         axis(&r, |s| {
             s.airspeed
                 .filter(|a| a.updated)
-                .map(|a| f32v(a.value.diff_pressure_hpa))
+                .map(|a| f32v(sixdof::units::pa_to_hpa(a.value.diff_pressure_pa)))
         }),
     ));
     for (name, x) in channels {
@@ -105,13 +109,13 @@ fn sensors_update_at_their_rates() {
     assert_eq!(count(&|s| s.airspeed.unwrap().updated), 50);
     assert_eq!(count(&|s| s.gps.updated), 100);
     // HIL_SENSOR.fields_updated: everything at the first step, accel + gyro only at the next
-    assert_eq!(r[0].hil_sensor_fields_updated(), 0x1FFF);
+    assert_eq!(hil_sensor_fields_updated(&r[0]), 0x1FFF);
     assert_eq!(
-        r[1].hil_sensor_fields_updated(),
+        hil_sensor_fields_updated(&r[1]),
         HIL_SENSOR_ACCEL | HIL_SENSOR_GYRO
     );
     assert_eq!(
-        r[5].hil_sensor_fields_updated(),
+        hil_sensor_fields_updated(&r[5]),
         0x1FFF & !(1 << 10),
         "baro and mag, no pitot"
     );
@@ -145,8 +149,13 @@ fn different_seed_gives_a_different_sensor_stream() {
         assert_ne!(x.imu.value.accel_b_mps2, y.imu.value.accel_b_mps2);
         assert_ne!(x.imu.value.gyro_b_radps, y.imu.value.gyro_b_radps);
     }
-    let baro =
-        |r: &[SensorReadings]| axis(r, |s| s.baro.updated.then_some(s.baro.value.pressure_hpa));
+    let baro = |r: &[SensorReadings]| {
+        axis(r, |s| {
+            s.baro
+                .updated
+                .then_some(sixdof::units::pa_to_hpa(s.baro.value.pressure_pa))
+        })
+    };
     assert_ne!(baro(&a), baro(&b));
 }
 
@@ -312,11 +321,11 @@ fn nan_input_gives_nan_readings_and_keeps_the_last_magnetic_field() {
         assert!(r.imu.value.accel_b_mps2.z.is_finite());
         if r.mag.updated {
             assert!(
-                r.mag.value.field_b_gauss.x > 0.2,
+                sixdof::units::tesla_to_gauss(r.mag.value.field_b_t.x) > 0.2,
                 "last good WMM field kept"
             );
         }
     }
     let r = last.unwrap();
-    assert!(r.baro.value.pressure_hpa.is_nan() && r.baro.value.pressure_alt_m.is_nan());
+    assert!(r.baro.value.pressure_pa.is_nan() && r.baro.value.pressure_alt_m.is_nan());
 }

@@ -273,7 +273,7 @@ fn scenario(text: &str) -> Scenario {
 }
 
 /// 60 s at rest on the ground at home, disarmed: position drift < 1 mm, attitude drift
-/// < 0.01 deg (the bounds of the rest tests in tests/ground.rs), and the true specific force
+/// < 0.01 deg (the bounds of the rest tests in tests/ground_rest.rs), and the true specific force
 /// steady to 0.001 m/s^2, a tenth of the IMU's per-sample noise (0.01 m/s^2:
 /// 6.37e-4 m/s^2/sqrt(Hz) at 250 Hz), so no gear oscillation can show.
 #[test]

@@ -86,7 +86,7 @@
 //! JSBSim's friction, which solves the same limits as constraints (Lagrange multipliers in
 //! `FGAccelerations`).
 //!
-//! Consequences, each tested in `tests/ground.rs`:
+//! Consequences, each tested in `tests/ground_*.rs`:
 //! - at rest on flat ground delta = 0 and v = 0, so the horizontal force is exactly zero: no
 //!   creep and no drift;
 //! - a steady horizontal push F below the limit (a slope below `atan mu_s`) is held with the
@@ -134,7 +134,7 @@
 //!   `1 / m_i = 1 / m + (r_i x n)^T I^-1 (r_i x n)`
 //!   (not the weight share: a nose wheel far ahead of the CG carries 1/8 of the weight but
 //!   damps the pitch mode through its long lever arm; with share-based damping the
-//!   trainer of `tests/ground.rs` pitched at zeta = 0.3, with the apparent mass the least
+//!   trainer of `tests/ground_rest.rs` pitched at zeta = 0.3, with the apparent mass the least
 //!   damped mode of either test vehicle has zeta = 0.55 and heave is about critically
 //!   damped);
 //! - tangential (friction bristle): `k_t` = the contact's normal stiffness, `c_t` from the

@@ -14,7 +14,6 @@ use super::noise::{STREAM_AIRSPEED, Schedule, standard_normal, stream_rng};
 use super::{TrueState, check_finite, check_non_negative, check_positive};
 use crate::config::ValidationError;
 use crate::frames::Vec3;
-use crate::units::PA_PER_HPA;
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
@@ -66,8 +65,8 @@ impl AirspeedConfig {
 /// One differential-pressure sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct AirspeedReading {
-    /// Pitot minus static pressure, hPa.
-    pub diff_pressure_hpa: f64,
+    /// Pitot minus static pressure, Pa.
+    pub diff_pressure_pa: f64,
 }
 
 /// The pitot-static model of a run.
@@ -108,7 +107,7 @@ impl Airspeed {
         let dp =
             self.true_diff_pressure_pa(s) + self.noise_sigma_pa * standard_normal(&mut self.rng);
         Some(AirspeedReading {
-            diff_pressure_hpa: dp / PA_PER_HPA,
+            diff_pressure_pa: dp,
         })
     }
 }

@@ -17,7 +17,6 @@ use super::noise::{GaussMarkov, STREAM_BARO, Schedule, standard_normal, stream_r
 use super::{TrueState, check_finite, check_non_negative, check_positive};
 use crate::config::ValidationError;
 use crate::frames::Vec3;
-use crate::units::{KELVIN_AT_0C, PA_PER_HPA};
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
@@ -94,10 +93,10 @@ impl BaroConfig {
 /// One barometer sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BaroReading {
-    /// Absolute (static) pressure, hPa.
-    pub pressure_hpa: f64,
-    /// Temperature, deg C.
-    pub temperature_degc: f64,
+    /// Absolute (static) pressure, Pa.
+    pub pressure_pa: f64,
+    /// Temperature, K.
+    pub temperature_k: f64,
     /// Pressure altitude (US-1976 standard day) of the measured pressure, m.
     pub pressure_alt_m: f64,
 }
@@ -152,8 +151,8 @@ impl Baro {
         let t_noise = self.temperature_noise_sigma_k * standard_normal(&mut self.rng);
         let p = self.true_pressure_pa(s) + noise + bias + self.drift_pa_per_s * (s.time_s - t0);
         Some(BaroReading {
-            pressure_hpa: p / PA_PER_HPA,
-            temperature_degc: s.air.temperature_k + t_noise - KELVIN_AT_0C,
+            pressure_pa: p,
+            temperature_k: s.air.temperature_k + t_noise,
             pressure_alt_m: pressure_altitude_m(p),
         })
     }

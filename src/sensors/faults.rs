@@ -12,7 +12,7 @@
 //!   when it is set (the offset accumulates step by step and survives a change of rate);
 //!   the pressure reported is the US-1976 pressure at the drifted pressure altitude, so the
 //!   pressure altitude reads exactly the true one plus the offset.
-//! * `mag_offset_b_gauss`, `accel_bias_b_mps2`, `gyro_bias_b_radps`: added to every sample,
+//! * `mag_offset_b_t`, `accel_bias_b_mps2`, `gyro_bias_b_radps`: added to every sample,
 //!   body axes.
 //! * `airspeed_blocked`: the differential pressure is frozen at the last value before the
 //!   blockage (a pitot blocked by ice or an insect keeps its trapped pressure).
@@ -23,7 +23,6 @@
 use super::{SensorReadings, pressure_altitude_m};
 use crate::atmosphere::us1976;
 use crate::frames::Vec3;
-use crate::units::PA_PER_HPA;
 
 /// The sensor faults in force. The default is a healthy set of sensors.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -33,8 +32,8 @@ pub struct SensorFaults {
     /// Barometric altitude drift rate, m/s.
     pub baro_drift_mps: f64,
     pub mag_disabled: bool,
-    /// Added to the magnetometer, body axes, gauss.
-    pub mag_offset_b_gauss: Vec3,
+    /// Added to the magnetometer, body axes, T.
+    pub mag_offset_b_t: Vec3,
     /// Added to the accelerometer, body axes, m/s^2.
     pub accel_bias_b_mps2: Vec3,
     /// Added to the gyroscope, body axes, rad/s.
@@ -47,10 +46,10 @@ pub struct SensorFaults {
 pub(super) struct FaultState {
     /// Accumulated barometric altitude offset, m.
     pub baro_offset_m: f64,
-    /// The differential pressure trapped by a blocked pitot, hPa.
-    pub trapped_diff_pressure_hpa: Option<f64>,
-    /// The last differential pressure before the blockage, hPa.
-    pub last_diff_pressure_hpa: f64,
+    /// The differential pressure trapped by a blocked pitot, Pa.
+    pub trapped_diff_pressure_pa: Option<f64>,
+    /// The last differential pressure before the blockage, Pa.
+    pub last_diff_pressure_pa: f64,
 }
 
 impl SensorFaults {
@@ -61,7 +60,7 @@ impl SensorFaults {
         imu.gyro_b_radps += self.gyro_bias_b_radps;
 
         if readings.mag.updated {
-            readings.mag.value.field_b_gauss += self.mag_offset_b_gauss;
+            readings.mag.value.field_b_t += self.mag_offset_b_t;
         }
         if self.mag_disabled {
             readings.mag.updated = false;
@@ -72,9 +71,9 @@ impl SensorFaults {
         }
         if readings.baro.updated && state.baro_offset_m != 0.0 {
             let b = &mut readings.baro.value;
-            let alt = pressure_altitude_m(b.pressure_hpa * PA_PER_HPA) + state.baro_offset_m;
+            let alt = pressure_altitude_m(b.pressure_pa) + state.baro_offset_m;
             let p = us1976(alt, 0.0).pressure_pa;
-            b.pressure_hpa = p / PA_PER_HPA;
+            b.pressure_pa = p;
             b.pressure_alt_m = pressure_altitude_m(p);
         }
         if self.baro_disabled {
@@ -84,13 +83,13 @@ impl SensorFaults {
         if let Some(a) = readings.airspeed.as_mut() {
             if self.airspeed_blocked {
                 let trapped = *state
-                    .trapped_diff_pressure_hpa
-                    .get_or_insert(state.last_diff_pressure_hpa);
-                a.value.diff_pressure_hpa = trapped;
+                    .trapped_diff_pressure_pa
+                    .get_or_insert(state.last_diff_pressure_pa);
+                a.value.diff_pressure_pa = trapped;
             } else {
-                state.trapped_diff_pressure_hpa = None;
+                state.trapped_diff_pressure_pa = None;
                 if a.updated {
-                    state.last_diff_pressure_hpa = a.value.diff_pressure_hpa;
+                    state.last_diff_pressure_pa = a.value.diff_pressure_pa;
                 }
             }
         }

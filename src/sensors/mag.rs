@@ -164,8 +164,8 @@ pub fn wmm_field_ned_gauss(
 /// One magnetometer sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct MagReading {
-    /// Magnetic field, body FRD, gauss.
-    pub field_b_gauss: Vec3,
+    /// Magnetic field, body FRD, T.
+    pub field_b_t: Vec3,
 }
 
 /// The magnetometer model of a run.
@@ -240,7 +240,7 @@ impl Mag {
         }
         let b = self.soft_iron * self.true_field_b_gauss(s) + self.hard_iron;
         Some(MagReading {
-            field_b_gauss: self.triad.measure(&b, &mut self.rng),
+            field_b_t: self.triad.measure(&b, &mut self.rng) * TESLA_PER_GAUSS,
         })
     }
 }

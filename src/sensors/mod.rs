@@ -1,11 +1,14 @@
 //! Sensors: what a real IMU, barometer, magnetometer, pitot and GPS would report, synthesized
-//! from the true state, in the frames and units of MAVLink HIL_SENSOR and HIL_GPS.
+//! from the true state, in SI units (Pa, K, T, m/s^2, rad/s) and the frames of MAVLink's
+//! HIL_SENSOR and HIL_GPS (body FRD, NED). The wire's units (hPa, deg C, gauss) and the
+//! HIL_SENSOR bit flags belong to the PX4 link (`crate::link::px4`), which converts at the edge.
 //!
 //! Each sensor is a pure function of the true state ([`TrueState`], what the world knows at
 //! the CG each step) and of its own noise state. [`Sensors::step`] is called once per physics
 //! step and returns [`SensorReadings`]: every sensor's latest value and whether it updated at
-//! this step, so the MAVLink layer can set HIL_SENSOR.fields_updated exactly
-//! ([`SensorReadings::hil_sensor_fields_updated`]) and send HIL_GPS only on a new fix.
+//! this step, so the link can set HIL_SENSOR.fields_updated exactly and send HIL_GPS only on
+//! a new fix. The magnetometer's noise and iron settings are given in gauss in the airframe
+//! file (the unit of the sources they come from) and its reading is in tesla.
 //!
 //! Rates: the IMU samples every step; barometer, magnetometer, pitot and GPS at their own
 //! rates (the step nearest each multiple of the period, see [`noise::Schedule`]).
@@ -172,43 +175,6 @@ pub struct SensorReadings {
     pub gps: Sample<GpsReading>,
 }
 
-/// HIL_SENSOR_UPDATED_FLAGS bits (MAVLink common.xml): accel x/y/z.
-pub const HIL_SENSOR_ACCEL: u32 = 0b111;
-/// Gyro x/y/z.
-pub const HIL_SENSOR_GYRO: u32 = 0b111 << 3;
-/// Mag x/y/z.
-pub const HIL_SENSOR_MAG: u32 = 0b111 << 6;
-/// Absolute pressure.
-pub const HIL_SENSOR_ABS_PRESSURE: u32 = 1 << 9;
-/// Differential pressure.
-pub const HIL_SENSOR_DIFF_PRESSURE: u32 = 1 << 10;
-/// Pressure altitude.
-pub const HIL_SENSOR_PRESSURE_ALT: u32 = 1 << 11;
-/// Temperature.
-pub const HIL_SENSOR_TEMPERATURE: u32 = 1 << 12;
-
-impl SensorReadings {
-    /// HIL_SENSOR.fields_updated for this step: accel and gyro every step, mag with a new
-    /// magnetometer sample, abs pressure + pressure altitude + temperature with a new barometer
-    /// sample (PX4 reads these three together as "baro"), diff pressure with a new pitot sample.
-    pub fn hil_sensor_fields_updated(&self) -> u32 {
-        let mut bits = 0;
-        if self.imu.updated {
-            bits |= HIL_SENSOR_ACCEL | HIL_SENSOR_GYRO;
-        }
-        if self.mag.updated {
-            bits |= HIL_SENSOR_MAG;
-        }
-        if self.baro.updated {
-            bits |= HIL_SENSOR_ABS_PRESSURE | HIL_SENSOR_PRESSURE_ALT | HIL_SENSOR_TEMPERATURE;
-        }
-        if self.airspeed.is_some_and(|a| a.updated) {
-            bits |= HIL_SENSOR_DIFF_PRESSURE;
-        }
-        bits
-    }
-}
-
 /// `[sensors]`: all sections optional; `airspeed` present only for an airframe with a pitot.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -366,9 +332,9 @@ impl Sensors {
         if self.faults != SensorFaults::default() || self.fault_state.baro_offset_m != 0.0 {
             self.faults.apply(&mut self.fault_state, r, dt);
         } else {
-            self.fault_state.trapped_diff_pressure_hpa = None;
+            self.fault_state.trapped_diff_pressure_pa = None;
             if let Some(a) = r.airspeed.filter(|a| a.updated) {
-                self.fault_state.last_diff_pressure_hpa = a.value.diff_pressure_hpa;
+                self.fault_state.last_diff_pressure_pa = a.value.diff_pressure_pa;
             }
         }
         *r

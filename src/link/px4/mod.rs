@@ -34,7 +34,7 @@
 //! Units at the edge (crate::units): accelerations m/s^2, rates rad/s, field gauss,
 //! pressures hPa, temperature deg C, positions degE7 and mm, speeds cm/s, course cdeg.
 //! `HIL_SENSOR.fields_updated` carries exactly the sensors sampled at this step
-//! ([`crate::sensors::SensorReadings::hil_sensor_fields_updated`]): accel 0x7 and gyro 0x38
+//! ([`hil_sensor_fields_updated`]): accel 0x7 and gyro 0x38
 //! every step, mag 0x1C0, baro 0x1A00 (abs pressure, pressure altitude, temperature),
 //! diff pressure 0x400 with a pitot; never bit 31 (HIL_SENSOR_UPDATED_RESET).
 //!
@@ -56,6 +56,7 @@
 //! timeout), its codec and protocol trait, and [`crate::sim`]; nothing here touches a
 //! socket.
 
+pub mod fields;
 mod protocol;
 
 pub use protocol::{Px4Stats, Px4Tcp, Px4Udp, UDP_PEER_TIMEOUT};
@@ -64,6 +65,7 @@ use super::plant::{Plant, Speed, pace};
 use crate::frames::quat_wxyz;
 use crate::sim::{CHANNELS, ChannelCommands, World};
 use crate::units;
+pub use fields::hil_sensor_fields_updated;
 use mavlink::dialects::common::{
     COMMAND_LONG_DATA, HIL_ACTUATOR_CONTROLS_DATA, HIL_GPS_DATA, HIL_SENSOR_DATA,
     HIL_STATE_QUATERNION_DATA, HilSensorUpdatedFlags, MavCmd, MavMessage, MavModeFlag, MavResult,
@@ -486,7 +488,7 @@ impl Px4Session {
         let imu = &r.imu.value;
         let mag = &r.mag.value;
         let baro = &r.baro.value;
-        let diff_hpa = r.airspeed.map_or(0.0, |a| a.value.diff_pressure_hpa);
+        let diff_pa = r.airspeed.map_or(0.0, |a| a.value.diff_pressure_pa);
         out.push(MavMessage::HIL_SENSOR(HIL_SENSOR_DATA {
             time_usec: t_us,
             xacc: g.f32(imu.accel_b_mps2.x),
@@ -495,15 +497,15 @@ impl Px4Session {
             xgyro: g.f32(imu.gyro_b_radps.x),
             ygyro: g.f32(imu.gyro_b_radps.y),
             zgyro: g.f32(imu.gyro_b_radps.z),
-            xmag: g.f32(mag.field_b_gauss.x),
-            ymag: g.f32(mag.field_b_gauss.y),
-            zmag: g.f32(mag.field_b_gauss.z),
-            abs_pressure: g.f32(baro.pressure_hpa),
-            diff_pressure: g.f32(diff_hpa),
+            xmag: g.f32(units::tesla_to_gauss(mag.field_b_t.x)),
+            ymag: g.f32(units::tesla_to_gauss(mag.field_b_t.y)),
+            zmag: g.f32(units::tesla_to_gauss(mag.field_b_t.z)),
+            abs_pressure: g.f32(units::pa_to_hpa(baro.pressure_pa)),
+            diff_pressure: g.f32(units::pa_to_hpa(diff_pa)),
             pressure_alt: g.f32(baro.pressure_alt_m),
-            temperature: g.f32(baro.temperature_degc),
+            temperature: g.f32(units::kelvin_to_degc(baro.temperature_k)),
             fields_updated: HilSensorUpdatedFlags::from_bits_retain(
-                r.hil_sensor_fields_updated() & FIELDS_MASK,
+                hil_sensor_fields_updated(r) & FIELDS_MASK,
             ),
             id: 0,
         }));

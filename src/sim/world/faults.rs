@@ -14,8 +14,8 @@ use crate::frames::Vec3;
 use crate::sensors::SensorFaults;
 use crate::sim::params::{Param, ParamChange, ParamError, ParamSchedule, Source, engine_mask_max};
 
-/// Gauss per milligauss (`SIM_MAG_OFS_*` are in milligauss, as ArduPilot's).
-const GAUSS_PER_MILLIGAUSS: f64 = 1e-3;
+/// Tesla per milligauss (`SIM_MAG_OFS_*` are in milligauss, as ArduPilot's).
+const TESLA_PER_MILLIGAUSS: f64 = 1e-7;
 
 /// What the parameters put in force besides the wind and the sensor models.
 #[derive(Clone, Debug)]
@@ -139,9 +139,9 @@ impl World {
             Param::BaroDisable => bit(s.baro_disabled),
             Param::BaroDrift => s.baro_drift_mps,
             Param::MagDisable => bit(s.mag_disabled),
-            Param::MagOfsX => s.mag_offset_b_gauss.x / GAUSS_PER_MILLIGAUSS,
-            Param::MagOfsY => s.mag_offset_b_gauss.y / GAUSS_PER_MILLIGAUSS,
-            Param::MagOfsZ => s.mag_offset_b_gauss.z / GAUSS_PER_MILLIGAUSS,
+            Param::MagOfsX => s.mag_offset_b_t.x / TESLA_PER_MILLIGAUSS,
+            Param::MagOfsY => s.mag_offset_b_t.y / TESLA_PER_MILLIGAUSS,
+            Param::MagOfsZ => s.mag_offset_b_t.z / TESLA_PER_MILLIGAUSS,
             Param::AccBiasX => s.accel_bias_b_mps2.x,
             Param::AccBiasY => s.accel_bias_b_mps2.y,
             Param::AccBiasZ => s.accel_bias_b_mps2.z,
@@ -268,9 +268,9 @@ impl World {
             Param::BaroDisable => s.baro_disabled = v != 0.0,
             Param::BaroDrift => s.baro_drift_mps = v,
             Param::MagDisable => s.mag_disabled = v != 0.0,
-            Param::MagOfsX => s.mag_offset_b_gauss.x = v * GAUSS_PER_MILLIGAUSS,
-            Param::MagOfsY => s.mag_offset_b_gauss.y = v * GAUSS_PER_MILLIGAUSS,
-            Param::MagOfsZ => s.mag_offset_b_gauss.z = v * GAUSS_PER_MILLIGAUSS,
+            Param::MagOfsX => s.mag_offset_b_t.x = v * TESLA_PER_MILLIGAUSS,
+            Param::MagOfsY => s.mag_offset_b_t.y = v * TESLA_PER_MILLIGAUSS,
+            Param::MagOfsZ => s.mag_offset_b_t.z = v * TESLA_PER_MILLIGAUSS,
             Param::AccBiasX => s.accel_bias_b_mps2.x = v,
             Param::AccBiasY => s.accel_bias_b_mps2.y = v,
             Param::AccBiasZ => s.accel_bias_b_mps2.z = v,
