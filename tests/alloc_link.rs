@@ -19,7 +19,7 @@ use sixdof::link::ardupilot::{ArduPilotLink, ServoPacket};
 use sixdof::link::codec::{self, Encoder, Parsed};
 use sixdof::link::host::{Host, HostConfig, Outbox};
 use sixdof::link::px4::{Px4Session, Px4Tcp, Px4Udp};
-use sixdof::link::{self, LinkKind, Protocol, RunConfig, Speed};
+use sixdof::link::{self, Hosted, LinkKind, RunConfig, Speed};
 use std::net::SocketAddr;
 use std::time::Duration;
 
@@ -36,7 +36,7 @@ struct Cycle<P> {
     gps: u64,
 }
 
-impl<P: Protocol> Cycle<P> {
+impl<P: Hosted> Cycle<P> {
     fn new(protocol: P) -> Cycle<P> {
         let cfg = RunConfig {
             speed: Speed::Max,
@@ -105,7 +105,7 @@ impl<P: Protocol> Cycle<P> {
 }
 
 /// Allocations in `n` cycles after `warm_up`; the sensor and GPS messages of those cycles.
-fn measure<P: Protocol>(
+fn measure<P: Hosted>(
     mut c: Cycle<P>,
     session: impl Fn(&P) -> &Px4Session,
     warm_up: u64,

@@ -109,6 +109,24 @@ pub enum AutopilotStats {
     ArduPilot(ArduPilotStats),
 }
 
+impl From<Px4Stats> for AutopilotStats {
+    fn from(s: Px4Stats) -> Self {
+        AutopilotStats::Px4(s)
+    }
+}
+
+impl From<ArduPilotStats> for AutopilotStats {
+    fn from(s: ArduPilotStats) -> Self {
+        AutopilotStats::ArduPilot(s)
+    }
+}
+
+/// A protocol the host can run: one whose statistics are among [`AutopilotStats`]. Every
+/// [`Protocol`] with such statistics is one.
+pub trait Hosted: Protocol<Stats: Into<AutopilotStats>> {}
+
+impl<P: Protocol<Stats: Into<AutopilotStats>>> Hosted for P {}
+
 /// A snapshot of everything the host counted, over all sessions.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LinkStats {
@@ -203,7 +221,7 @@ pub struct Host<P> {
     seen: (u64, u64),
 }
 
-impl<P: Protocol> Host<P> {
+impl<P: Hosted> Host<P> {
     /// A host of `protocol` around `world` (at its initial condition) at wall time `now`;
     /// opens the log.
     pub fn new(world: World, protocol: P, cfg: &HostConfig, now: Duration) -> io::Result<Self> {
@@ -405,7 +423,7 @@ impl<P: Protocol> Host<P> {
             params: self.gcs.as_ref().map(|g| g.params).unwrap_or_default(),
             gcs_codec: self.gcs.as_ref().map(|g| g.codec).unwrap_or_default(),
             free_run_steps: self.free_run_steps,
-            autopilot: self.protocol.stats(),
+            autopilot: self.protocol.stats().into(),
         }
     }
 

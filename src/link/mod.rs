@@ -121,7 +121,7 @@ pub mod px4;
 pub mod transport;
 
 pub use ardupilot::{ArduPilotLink, ArduPilotStats};
-pub use host::{AutopilotStats, Host, HostConfig, LinkStats};
+pub use host::{AutopilotStats, Host, HostConfig, Hosted, LinkStats};
 pub use plant::{ControlCounters, Plant, Speed};
 pub use protocol::Protocol;
 pub use px4::{Phase, Px4Stats};
@@ -450,7 +450,7 @@ fn check_ardupilot_options(cfg: &RunConfig) {
 /// ([`spawn`]) or in the calling thread ([`run`]).
 trait Launch {
     type Output;
-    fn launch<P: Protocol + Send + 'static>(
+    fn launch<P: Hosted + Send + 'static>(
         self,
         cfg: &RunConfig,
         host: Host<P>,
@@ -472,7 +472,7 @@ fn start<L: Launch>(cfg: &RunConfig, how: L) -> Result<L::Output, RunError> {
     }
 }
 
-fn start_with<P: Protocol + Send + 'static, L: Launch>(
+fn start_with<P: Hosted + Send + 'static, L: Launch>(
     cfg: &RunConfig,
     protocol: P,
     world: World,
@@ -487,7 +487,7 @@ struct OnItsThread;
 
 impl Launch for OnItsThread {
     type Output = PlantHandle;
-    fn launch<P: Protocol + Send + 'static>(
+    fn launch<P: Hosted + Send + 'static>(
         self,
         cfg: &RunConfig,
         host: Host<P>,
@@ -525,7 +525,7 @@ struct UntilCtrlC;
 
 impl Launch for UntilCtrlC {
     type Output = LinkStats;
-    fn launch<P: Protocol + Send + 'static>(
+    fn launch<P: Hosted + Send + 'static>(
         self,
         cfg: &RunConfig,
         host: Host<P>,

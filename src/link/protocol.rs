@@ -13,7 +13,6 @@
 //! choice); nothing here touches a socket or a clock.
 
 use super::gcs::LinkHealth;
-use super::host::AutopilotStats;
 use super::plant::Plant;
 use std::net::SocketAddr;
 use std::time::Duration;
@@ -58,8 +57,12 @@ pub trait Protocol {
     /// Good frames and errors on the autopilot link (for the ground station's SYS_STATUS).
     fn health(&self) -> LinkHealth;
 
+    /// The protocol's own statistics type (the host gathers every protocol's into its
+    /// `AutopilotStats`).
+    type Stats;
+
     /// What the protocol counted, over all sessions.
-    fn stats(&self) -> AutopilotStats;
+    fn stats(&self) -> Self::Stats;
 
     /// Its part of the once-a-second status line.
     fn status(&self, plant: &Plant) -> Status;

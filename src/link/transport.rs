@@ -1,5 +1,5 @@
 //! The sockets: thin. They only move bytes: what arrives goes to the [`Host`] (and through it
-//! to the link's [`Protocol`]), what lands in the host's [`Outbox`] goes out; the timing
+//! to the link's [`super::protocol::Protocol`]), what lands in the host's [`Outbox`] goes out; the timing
 //! decisions are the host's ([`Host::next_deadline`]). Three kinds of autopilot socket, one
 //! per way a simulator protocol connects:
 //!
@@ -22,8 +22,7 @@
 //! socket events (it takes microseconds). A new protocol adds its [`LinkKind`], its port
 //! and, if none of the three fits, its socket kind here.
 
-use super::host::{Host, LinkStats, Outbox};
-use super::protocol::Protocol;
+use super::host::{Host, Hosted, LinkStats, Outbox};
 use std::io;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::sync::{Arc, Mutex};
@@ -242,7 +241,7 @@ struct AutopilotIo {
 impl AutopilotIo {
     /// Send what the host queued for the autopilot, then forget it. A failed write closes a
     /// TCP connection; every datagram (message) that could not go is counted.
-    async fn flush<P: Protocol>(&mut self, t0: Instant, host: &mut Host<P>, out: &mut Outbox) {
+    async fn flush<P: Hosted>(&mut self, t0: Instant, host: &mut Host<P>, out: &mut Outbox) {
         if out.autopilot.is_empty() {
             return;
         }
@@ -266,7 +265,7 @@ impl AutopilotIo {
         out.autopilot.clear();
     }
 
-    fn drop_connection<P: Protocol>(&mut self, host: &mut Host<P>, now: Duration, reason: &str) {
+    fn drop_connection<P: Hosted>(&mut self, host: &mut Host<P>, now: Duration, reason: &str) {
         self.conn = None;
         host.disconnected(now, reason);
     }
@@ -274,7 +273,7 @@ impl AutopilotIo {
 
 /// Run `host` on its sockets until `stop` turns true. Returns the final statistics.
 /// `stats` is refreshed every millisecond; `print_status` prints the status line to stderr.
-pub async fn serve<P: Protocol>(
+pub async fn serve<P: Hosted>(
     mut host: Host<P>,
     sockets: BoundSockets,
     mut stop: watch::Receiver<bool>,
@@ -459,7 +458,7 @@ pub async fn serve<P: Protocol>(
     Ok(host.stats())
 }
 
-fn publish<P: Protocol>(host: &Host<P>, stats: &Arc<Mutex<LinkStats>>) {
+fn publish<P: Hosted>(host: &Host<P>, stats: &Arc<Mutex<LinkStats>>) {
     let s = host.stats();
     match stats.lock() {
         Ok(mut g) => *g = s,

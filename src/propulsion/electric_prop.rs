@@ -16,7 +16,7 @@
 //! Owns [`ElectricPropConfig`], its keys, and [`ElectricProp`]; uses the checks of
 //! [`super::validate`] and the shared [`super::Load`] / [`super::Flow`] of the dispatch.
 
-use super::config::Spin;
+use super::spin::Spin;
 use super::validate::{finite, non_negative, positive};
 use super::{Flow, Load, PropulsorState, Shaft};
 use crate::config::ValidationError;

@@ -82,6 +82,7 @@ mod propeller;
 mod roots;
 mod rotor;
 mod shaft;
+mod spin;
 mod table;
 mod validate;
 

@@ -12,9 +12,9 @@
 //! aerodynamics; uses [`super::table`], [`super::lag`], [`super::engine`], the checks of
 //! [`super::validate`] and the shared [`super::Load`] / [`super::Flow`] of the dispatch.
 
-use super::config::Spin;
 use super::engine::{Engine, PowerCurveConfig, ThrottleCurveConfig, power_drive};
 use super::lag::{SpeedLag, speed_lag};
+use super::spin::Spin;
 use super::table::Table;
 use super::validate::{non_negative, positive};
 use super::{Flow, Load, PropulsorState, Shaft};

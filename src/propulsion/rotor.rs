@@ -19,8 +19,8 @@
 //! density, [`super::lag`], the checks of [`super::validate`] and the shared
 //! [`super::Load`] / [`super::Flow`] of the dispatch.
 
-use super::config::Spin;
 use super::lag::{SpeedLag, speed_lag};
+use super::spin::Spin;
 use super::validate::{non_negative, positive};
 use super::{Flow, Load, PropulsorState, Shaft};
 use crate::atmosphere::us1976::RHO0_KGPM3;

@@ -13,7 +13,6 @@ use super::servo_map::ServoMap;
 use super::{DEFAULT_RATE_HZ, MIN_RATE_HZ, RATE_TOLERANCE_HZ, TABLE};
 use crate::config::ConfigError;
 use crate::link::gcs::LinkHealth;
-use crate::link::host::AutopilotStats;
 use crate::link::plant::Plant;
 use crate::link::protocol::{Datagrams, Protocol, Status};
 use crate::link::{RunConfig, RunError};
@@ -394,8 +393,10 @@ impl Protocol for ArduPilotLink {
         }
     }
 
-    fn stats(&self) -> AutopilotStats {
-        AutopilotStats::ArduPilot(self.snapshot())
+    type Stats = ArduPilotStats;
+
+    fn stats(&self) -> ArduPilotStats {
+        self.snapshot()
     }
 
     fn status(&self, plant: &Plant) -> Status {

@@ -17,7 +17,6 @@
 use super::{Phase, Px4Counters, Px4Session};
 use crate::link::codec::{self, CodecCounters, Encoder, StreamDecoder};
 use crate::link::gcs::LinkHealth;
-use crate::link::host::AutopilotStats;
 use crate::link::plant::Plant;
 use crate::link::protocol::{Datagrams, Protocol, Status};
 use mavlink::MavHeader;
@@ -197,8 +196,10 @@ macro_rules! px4_queries {
             }
         }
 
-        fn stats(&self) -> AutopilotStats {
-            AutopilotStats::Px4(self.link.stats(self.codec()))
+        type Stats = Px4Stats;
+
+        fn stats(&self) -> Px4Stats {
+            self.link.stats(self.codec())
         }
 
         fn status(&self, plant: &Plant) -> Status {
