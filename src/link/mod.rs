@@ -128,8 +128,8 @@ pub use px4::{Phase, Px4Stats};
 pub use transport::{Endpoints, LinkKind};
 
 use crate::config::{self, ConfigError, ValidationError};
-use crate::sim::scenario::{EnvironmentConfig, InitialCondition, ScenarioConfig};
-use crate::sim::{Param, Scenario, Source, World, WorldFile};
+use crate::sim::scenario::{EnvironmentConfig, InitialCondition};
+use crate::sim::{Param, Scenario, Source, World, WorldBuilder, WorldFile};
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, ToSocketAddrs};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -310,22 +310,16 @@ pub fn scenario_for(cfg: &RunConfig, dt_s: Option<f64>) -> Result<Scenario, Conf
     if let Some(seed) = cfg.seed {
         environment.seed = seed;
     }
-    let scenario = ScenarioConfig {
-        airframe: cfg.airframe.clone(),
-        duration_s: 1.0e9,
-        dt_s: dt_s.unwrap_or(crate::sim::DEFAULT_DT_S),
-        integrator: Default::default(),
-        output_rate_hz: None,
-        initial: w.initial,
-        environment,
-        armed: false,
-        controls: Vec::new(),
-        params: w.params,
-        param_changes: w.param_changes,
-    };
     let file = world_ref.map_or("<command line>", |(f, _)| f);
     let locate = |e: &ValidationError| run_error(cfg, world_ref, e);
-    Scenario::from_config(scenario, file, Path::new("."), &locate)
+    WorldBuilder::new(cfg.airframe.clone(), w.initial)
+        .environment(environment)
+        .dt_s(dt_s.unwrap_or(crate::sim::DEFAULT_DT_S))
+        .armed(false)
+        .params(w.params)
+        .param_changes(w.param_changes)
+        .airframe_dir(Path::new("."))
+        .scenario_located(file, &locate)
 }
 
 /// `--home` (on the ground) for an airframe without gear: say what to do instead.

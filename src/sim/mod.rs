@@ -1,6 +1,7 @@
 //! The simulation: the world that owns time and the step, scenario files and their control
 //! schedules, headless flight and CSV output.
 
+pub mod builder;
 pub mod fly;
 pub mod linearize;
 pub mod machine;
@@ -14,6 +15,7 @@ pub mod trim;
 pub mod world;
 
 pub use crate::dynamics::DEFAULT_DT_S;
+pub use builder::WorldBuilder;
 pub use fly::{FlightSummary, fly};
 pub use params::{Param, ParamChange, ParamError, Source};
 pub use scenario::{Scenario, WorldFile};

@@ -399,30 +399,9 @@ pub fn world_over(
     alt_m: f64,
     home_alt_m: f64,
 ) -> Result<World, crate::config::ConfigError> {
-    use super::scenario::{InitialCondition, ScenarioConfig};
-    let mut initial = InitialCondition::on_ground_at(PX4_HOME.0, PX4_HOME.1, alt_m);
+    let mut initial =
+        super::scenario::InitialCondition::on_ground_at(PX4_HOME.0, PX4_HOME.1, alt_m);
     initial.on_ground = false;
     initial.home_alt_m = Some(home_alt_m);
-    let cfg = ScenarioConfig {
-        airframe: airframe.to_string(),
-        duration_s: 1.0,
-        dt_s: super::DEFAULT_DT_S,
-        integrator: Default::default(),
-        output_rate_hz: None,
-        initial,
-        environment: Default::default(),
-        armed: true,
-        controls: Vec::new(),
-        params: Default::default(),
-        param_changes: Vec::new(),
-    };
-    let dir = std::env::current_dir().unwrap_or_default();
-    let locate = |e: &crate::config::ValidationError| crate::config::ConfigError {
-        file: "<trim>".into(),
-        line: 0,
-        column: 0,
-        key: e.key_path.clone(),
-        message: e.message.clone(),
-    };
-    Ok(super::Scenario::from_config(cfg, "<trim>", &dir, &locate)?.world())
+    super::WorldBuilder::new(airframe, initial).build()
 }
