@@ -4,7 +4,7 @@
 //! Uses [`crate::frames`], the validated model ([`super::GroundModel`]) and the contact
 //! kinematics of [`super::contact`].
 
-use super::contact::{clamp_abs, dot2, finite_or_zero, kinematics, wheel_axes};
+use super::kinematics::{clamp_abs, dot2, finite_or_zero, kinematics, wheel_axes};
 use super::{Contact, ContactInput, GroundCommands, GroundModel, MAX_CONTACTS, STICK_SPEED_MPS};
 use crate::frames::dcm;
 

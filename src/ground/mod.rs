@@ -218,13 +218,15 @@ mod config;
 mod contact;
 mod crash;
 mod friction;
+mod kinematics;
 mod report;
 mod rest;
 
 pub use config::{Contact, ContactConfig, ContactKind, GroundConfig, GroundModel};
-pub use contact::{ContactInfo, ContactInput, GroundCommands, GroundOutput, forces, wrench};
+pub use contact::{ContactInfo, GroundOutput, forces, wrench};
 pub use crash::CrashReason;
 pub use friction::GroundState;
+pub use kinematics::{ContactInput, GroundCommands};
 pub use rest::RestPose;
 
 /// Most contacts an airframe may have (fixed-size per-step arrays, no heap).

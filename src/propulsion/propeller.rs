@@ -12,7 +12,7 @@
 //! aerodynamics; uses [`super::table`], [`super::lag`], [`super::engine`], the checks of
 //! [`super::validate`] and the shared [`super::Load`] / [`super::Flow`] of the dispatch.
 
-use super::engine::{Engine, PowerCurveConfig, ThrottleCurveConfig, power_drive};
+use super::engine::{Engine, FullPower, PowerCurveConfig, ThrottleCurveConfig};
 use super::lag::{SpeedLag, speed_lag};
 use super::spin::Spin;
 use super::table::Table;
@@ -233,4 +233,118 @@ impl Propeller {
             }),
         }
     }
+}
+
+/// The engine of a power-mode propeller entry `prefix` (and its rotor inertia), validated:
+/// `max_power_w` > 0 or a `power_curve` (not both) with speeds >= 0, powers >= 0 and
+/// some power > 0; `idle_power_fraction` in 0..1; `throttle_curve` values >= 0; `max_torque_nm` > 0;
+/// `rotor_inertia_kgm2` given and > 0; CP(0) > 0; no speed-command keys.
+fn power_drive(
+    cfg: &PropellerConfig,
+    prefix: &str,
+    cp: &Table,
+) -> Result<(Drive, f64), ValidationError> {
+    let k = |key: &str| format!("{prefix}.{key}");
+    for (key, given) in [
+        ("max_speed_radps", cfg.max_speed_radps.is_some()),
+        ("idle_speed_radps", cfg.idle_speed_radps.is_some()),
+        ("time_constant_s", cfg.time_constant_s.is_some()),
+    ] {
+        if given {
+            return Err(ValidationError::new(
+                k(key),
+                format!(
+                    "`{key}` does not apply to a power-driven propeller (max_power_w or \
+                     power_curve given): its speed follows from the torque balance"
+                ),
+            ));
+        }
+    }
+    let full_power = match (cfg.max_power_w, &cfg.power_curve) {
+        (Some(_), Some(_)) => {
+            return Err(ValidationError::new(
+                k("power_curve"),
+                "give max_power_w or power_curve, not both",
+            ));
+        }
+        (Some(w), None) => FullPower::Constant(positive(k("max_power_w"), w)?),
+        (None, Some(c)) => {
+            let key = k("power_curve");
+            let t = Table::non_negative_points(
+                &c.speed_radps,
+                &c.value_w,
+                &key,
+                ("speed_radps", "value_w"),
+            )?;
+            if t.x[0] < 0.0 {
+                return Err(ValidationError::new(
+                    format!("{key}.speed_radps"),
+                    format!("must be >= 0, found {}", t.x[0]),
+                ));
+            }
+            if !t.y.iter().any(|v| *v > 0.0) {
+                return Err(ValidationError::new(
+                    format!("{key}.value_w"),
+                    "needs a power > 0 somewhere",
+                ));
+            }
+            FullPower::Curve(t)
+        }
+        (None, None) => unreachable!("power mode is selected by one of the two keys"),
+    };
+    let idle_fraction = non_negative(
+        k("idle_power_fraction"),
+        cfg.idle_power_fraction.unwrap_or(0.0),
+    )?;
+    if idle_fraction > 1.0 {
+        return Err(ValidationError::new(
+            k("idle_power_fraction"),
+            format!("must be 0..1, got {idle_fraction}"),
+        ));
+    }
+    let throttle = cfg
+        .throttle_curve
+        .as_ref()
+        .map(|c| {
+            Table::non_negative_points(
+                &c.command,
+                &c.value,
+                &k("throttle_curve"),
+                ("command", "value"),
+            )
+        })
+        .transpose()?;
+    let max_torque_nm = match cfg.max_torque_nm {
+        Some(q) => positive(k("max_torque_nm"), q)?,
+        None => f64::INFINITY,
+    };
+    let inertia = match cfg.rotor_inertia_kgm2 {
+        Some(i) => positive(k("rotor_inertia_kgm2"), i)?,
+        None => {
+            return Err(ValidationError::new(
+                k("rotor_inertia_kgm2"),
+                "missing key `rotor_inertia_kgm2`, required for a power-driven propeller \
+                 (max_power_w or power_curve given)",
+            ));
+        }
+    };
+    let cp0 = cp.eval(0.0);
+    if !(cp0 > 0.0) {
+        return Err(ValidationError::new(
+            k("cp.value"),
+            format!(
+                "CP at J = 0 must be > 0 for a power-driven propeller (else nothing bounds \
+                 its static speed), got {cp0}"
+            ),
+        ));
+    }
+    Ok((
+        Drive::Power(Engine {
+            full_power,
+            idle_fraction,
+            throttle,
+            max_torque_nm,
+        }),
+        inertia,
+    ))
 }
