@@ -41,15 +41,35 @@ pub struct SensorFaults {
     pub airspeed_blocked: bool,
 }
 
+/// A probe that can be blocked: blocked, it reads what it read last before the blockage
+/// (the pressure trapped in it); clear, it reads through. Used for the synthesized pitot
+/// here and for the true airspeed the ArduPilot link sends.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Blockage {
+    last: f64,
+    trapped: Option<f64>,
+}
+
+impl Blockage {
+    /// What the probe reads at this step when its true reading is `value`.
+    pub fn read(&mut self, blocked: bool, value: f64) -> f64 {
+        if blocked {
+            *self.trapped.get_or_insert(self.last)
+        } else {
+            self.trapped = None;
+            self.last = value;
+            value
+        }
+    }
+}
+
 /// The state a fault carries from step to step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(super) struct FaultState {
     /// Accumulated barometric altitude offset, m.
     pub baro_offset_m: f64,
-    /// The differential pressure trapped by a blocked pitot, Pa.
-    pub trapped_diff_pressure_pa: Option<f64>,
-    /// The last differential pressure before the blockage, Pa.
-    pub last_diff_pressure_pa: f64,
+    /// The pitot's differential pressure through a blockage, Pa.
+    pub pitot: Blockage,
 }
 
 impl SensorFaults {
@@ -81,17 +101,9 @@ impl SensorFaults {
         }
 
         if let Some(a) = readings.airspeed.as_mut() {
-            if self.airspeed_blocked {
-                let trapped = *state
-                    .trapped_diff_pressure_pa
-                    .get_or_insert(state.last_diff_pressure_pa);
-                a.value.diff_pressure_pa = trapped;
-            } else {
-                state.trapped_diff_pressure_pa = None;
-                if a.updated {
-                    state.last_diff_pressure_pa = a.value.diff_pressure_pa;
-                }
-            }
+            a.value.diff_pressure_pa = state
+                .pitot
+                .read(self.airspeed_blocked, a.value.diff_pressure_pa);
         }
 
         if self.gps_disabled {

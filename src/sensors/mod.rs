@@ -108,7 +108,7 @@ pub mod noise;
 
 pub use airspeed::{Airspeed, AirspeedConfig, AirspeedReading};
 pub use baro::{Baro, BaroConfig, BaroReading, pressure_altitude_m};
-pub use faults::SensorFaults;
+pub use faults::{Blockage, SensorFaults};
 pub use gps::{Gps, GpsConfig, GpsOutage, GpsReading};
 pub use imu::{AccelConfig, GyroConfig, Imu, ImuConfig, ImuReading};
 pub use mag::{Mag, MagConfig, MagReading, wmm_field_ned_gauss};
@@ -332,9 +332,8 @@ impl Sensors {
         if self.faults != SensorFaults::default() || self.fault_state.baro_offset_m != 0.0 {
             self.faults.apply(&mut self.fault_state, r, dt);
         } else {
-            self.fault_state.trapped_diff_pressure_pa = None;
-            if let Some(a) = r.airspeed.filter(|a| a.updated) {
-                self.fault_state.last_diff_pressure_pa = a.value.diff_pressure_pa;
+            if let Some(a) = r.airspeed {
+                self.fault_state.pitot.read(false, a.value.diff_pressure_pa);
             }
         }
         *r

@@ -16,6 +16,7 @@ use crate::link::gcs::LinkHealth;
 use crate::link::plant::Plant;
 use crate::link::protocol::{Datagrams, Protocol, Status};
 use crate::link::{RunConfig, RunError};
+use crate::sensors::Blockage;
 use crate::sim::{CHANNELS, ChannelCommands, Param, World};
 use std::net::SocketAddr;
 use std::time::Duration;
@@ -94,10 +95,8 @@ pub struct ArduPilotLink {
     counters: ArduPilotCounters,
     peer: Option<SocketAddr>,
     last_warning: Option<Duration>,
-    /// The pitot airspeed of the last reply before a blockage (`SIM_ARSPD_FAIL`), m/s.
-    last_airspeed_mps: f64,
-    /// The airspeed a blocked pitot is frozen at, m/s.
-    trapped_airspeed_mps: Option<f64>,
+    /// The pitot airspeed through a blockage (`SIM_ARSPD_FAIL`), m/s.
+    pitot: Blockage,
 }
 
 /// Say once, at start-up, which of the file's parameters this link cannot carry: ArduPilot
@@ -165,8 +164,7 @@ impl ArduPilotLink {
             counters: ArduPilotCounters::default(),
             peer: None,
             last_warning: None,
-            last_airspeed_mps: 0.0,
-            trapped_airspeed_mps: None,
+            pitot: Blockage::default(),
         };
         Ok((link, world))
     }
@@ -264,7 +262,7 @@ impl ArduPilotLink {
 
     /// A new ArduPilot session: its first frame, or the first after a restart.
     fn start_session(&mut self, packet: &ServoPacket, restart: bool, plant: &mut Plant) {
-        self.trapped_airspeed_mps = None;
+        self.pitot = Blockage::default();
         if restart {
             self.counters.restarts += 1;
             plant.end_session();
@@ -329,17 +327,8 @@ impl ArduPilotLink {
         self.counters.frames += 1;
         let world = plant.world();
         let mut values = ReplyValues::from_world(world, &self.fields);
-        if let Some(v) = values.airspeed_mps {
-            if world.param(Param::ArspdFail) != 0.0 {
-                let trapped = *self
-                    .trapped_airspeed_mps
-                    .get_or_insert(self.last_airspeed_mps);
-                values.airspeed_mps = Some(trapped);
-            } else {
-                self.trapped_airspeed_mps = None;
-                self.last_airspeed_mps = v;
-            }
-        }
+        let blocked = world.param(Param::ArspdFail) != 0.0;
+        values.airspeed_mps = values.airspeed_mps.map(|v| self.pitot.read(blocked, v));
         self.counters.non_finite_outputs += write_reply(&values, &mut self.reply) as u64;
         self.has_reply = true;
         &self.reply

@@ -15,7 +15,7 @@ use crate::sensors::SensorFaults;
 use crate::sim::params::{Param, ParamChange, ParamError, ParamSchedule, Source, engine_mask_max};
 
 /// Tesla per milligauss (`SIM_MAG_OFS_*` are in milligauss, as ArduPilot's).
-const TESLA_PER_MILLIGAUSS: f64 = 1e-7;
+const TESLA_PER_MILLIGAUSS: f64 = crate::units::TESLA_PER_GAUSS / 1000.0;
 
 /// What the parameters put in force besides the wind and the sensor models.
 #[derive(Clone, Debug)]
