@@ -15,6 +15,7 @@
 //! | [`sensors`] | IMU, barometer, magnetometer, airspeed, GPS from the true state |
 //! | [`airframe`] | the airframe file: schema, validation, the vehicle it builds |
 //! | [`output_map`] | the autopilots' output maps (ArduPilot's SERVOn -> channel), validated |
+//! | [`variation`] | a vehicle varied from its airframe file: mass, inertia, CG, aero scales |
 //! | [`config`] | TOML loading with errors that name file, line, column and key |
 //! | [`sim`] | the world (owner of time and the step), scenarios, CSV output |
 //! | [`link`] | the PX4 SITL (`simulator_mavlink`) and ground-station links over MAVLink: `sixdof run` |
@@ -41,3 +42,4 @@ pub mod propulsion;
 pub mod sensors;
 pub mod sim;
 pub mod units;
+pub mod variation;

@@ -435,6 +435,7 @@ impl AeroConfig {
                 self.moment_ref_m[2],
             ),
             force_axes: self.force_axes,
+            scale: [1.0; 6],
             moment_axes,
             mach,
             lift: Lift {

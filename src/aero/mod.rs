@@ -255,6 +255,21 @@ pub struct AeroModel {
     pub(crate) pitch: Pitch,
     pub(crate) yaw: Lateral,
     pub(crate) stall: Option<Stall>,
+    /// Factors on the six coefficients' totals (CL, CD, CY, Cl, Cm, Cn), 1 as the file gives
+    /// them; a varied vehicle ([`crate::variation`]) sets them.
+    pub(crate) scale: [f64; 6],
+}
+
+/// Factors on the aerodynamic coefficients' totals, as a Monte Carlo study of an aero
+/// database disperses them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AeroScale {
+    pub cl: f64,
+    pub cd: f64,
+    pub cy: f64,
+    pub croll: f64,
+    pub cm: f64,
+    pub cn: f64,
 }
 
 /// Beard & McLain eq. 4.10 stall blending function sigma(alpha) in [0, 1]: ~0 below the
@@ -282,6 +297,17 @@ struct Terms {
 }
 
 impl AeroModel {
+    /// Scale the coefficients' totals (1 for each leaves the model as built).
+    pub fn set_scale(&mut self, k: AeroScale) {
+        self.scale = [k.cl, k.cd, k.cy, k.croll, k.cm, k.cn];
+    }
+
+    /// Move the origin the reference point is measured from (the CG) by `d`, body FRD, m:
+    /// the aero reference point is then `d` closer, its moment transfer `r x F` changes.
+    pub fn shift_origin(&mut self, d: &Vec3) {
+        self.moment_ref_m -= d;
+    }
+
     /// Reference area S, m^2.
     pub fn s_ref_m2(&self) -> f64 {
         self.s_ref_m2
@@ -558,7 +584,9 @@ pub fn forces(model: &AeroModel, input: &AeroInput) -> AeroOutput {
     );
 
     // "Pressures" qbar C (Pa): force = S x this, moment = S x length x this.
-    let pressure: [f64; 6] = std::array::from_fn(|i| qbar * t.stat[i] + rate_pressure * t.rate[i]);
+    let k = &model.scale;
+    let pressure: [f64; 6] =
+        std::array::from_fn(|i| k[i] * (qbar * t.stat[i] + rate_pressure * t.rate[i]));
     let s = model.s_ref_m2;
     let (lift, drag, side) = (s * pressure[0], s * pressure[1], s * pressure[2]);
     let z_s = Vec3::new(-sa, 0.0, ca);
@@ -585,7 +613,7 @@ pub fn forces(model: &AeroModel, input: &AeroInput) -> AeroOutput {
     let coefficient: [f64; 6] = if qbar > 0.0 {
         std::array::from_fn(|i| pressure[i] / qbar)
     } else {
-        t.stat
+        std::array::from_fn(|i| k[i] * t.stat[i])
     };
     AeroOutput {
         force_b,

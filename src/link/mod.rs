@@ -303,6 +303,7 @@ pub fn scenario_for(cfg: &RunConfig, dt_s: Option<f64>) -> Result<Scenario, Conf
                 environment: EnvironmentConfig::default(),
                 params: Default::default(),
                 param_changes: Vec::new(),
+                vehicle: Default::default(),
             }
         }
     };
@@ -318,6 +319,7 @@ pub fn scenario_for(cfg: &RunConfig, dt_s: Option<f64>) -> Result<Scenario, Conf
         .armed(false)
         .params(w.params)
         .param_changes(w.param_changes)
+        .vehicle(w.vehicle)
         .airframe_dir(Path::new("."))
         .scenario_located(file, &locate)
 }

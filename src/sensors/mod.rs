@@ -212,6 +212,22 @@ impl SensorsConfig {
     pub fn check_px4_quantisation(&self, dt_s: f64) -> Result<(), ValidationError> {
         self.imu.check_px4_quantisation("sensors.imu", dt_s)
     }
+
+    /// Move the origin the sensors' positions are measured from (the CG) by `d`, body FRD,
+    /// m: each sensor is then at `position - d`.
+    pub fn shift_origin(&mut self, d: &Vec3) {
+        let shift = |p: &mut [f64; 3]| {
+            for (x, dx) in p.iter_mut().zip(d.iter()) {
+                *x -= dx;
+            }
+        };
+        shift(&mut self.imu.position_b_m);
+        shift(&mut self.baro.position_b_m);
+        shift(&mut self.gps.position_b_m);
+        if let Some(a) = &mut self.airspeed {
+            shift(&mut a.position_b_m);
+        }
+    }
 }
 
 pub(crate) fn check_finite(key: &str, v: f64) -> Result<(), ValidationError> {

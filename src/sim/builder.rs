@@ -25,6 +25,7 @@ use super::scenario::{EnvironmentConfig, InitialCondition, ScenarioConfig};
 use super::{Scenario, World};
 use crate::config::{ConfigError, ValidationError};
 use crate::dynamics::Method;
+use crate::variation::VehicleVariation;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -55,6 +56,7 @@ impl WorldBuilder {
                 controls: Vec::new(),
                 params: Default::default(),
                 param_changes: Vec::new(),
+                vehicle: VehicleVariation::default(),
             },
             dir: std::env::current_dir().unwrap_or_default(),
         }
@@ -107,6 +109,12 @@ impl WorldBuilder {
             t_s,
             values: [(name.to_string(), value)].into_iter().collect(),
         });
+        self
+    }
+
+    /// The vehicle varied from its airframe file (a file's `[vehicle]`).
+    pub fn vehicle(mut self, variation: VehicleVariation) -> Self {
+        self.cfg.vehicle = variation;
         self
     }
 

@@ -11,6 +11,7 @@ use crate::dynamics::{Method, RigidBodyState};
 use crate::earth::{Earth, EarthConfig, Geodetic};
 use crate::frames::{Vec3, quat_from_euler};
 use crate::sensors::Sensors;
+use crate::variation::VehicleVariation;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -47,6 +48,9 @@ pub struct ScenarioConfig {
     /// Parameter changes at simulation times.
     #[serde(default)]
     pub param_changes: Vec<ParamChangeConfig>,
+    /// The vehicle varied from its airframe file (mass, inertia, CG, aero scales).
+    #[serde(default)]
+    pub vehicle: VehicleVariation,
 }
 
 fn yes() -> bool {
@@ -134,6 +138,9 @@ pub struct WorldFile {
     /// As a scenario file's `[[param_changes]]`.
     #[serde(default)]
     pub param_changes: Vec<ParamChangeConfig>,
+    /// As a scenario file's `[vehicle]`.
+    #[serde(default)]
+    pub vehicle: VehicleVariation,
 }
 
 impl WorldFile {
@@ -211,6 +218,7 @@ impl Scenario {
             }
             crate::airframe::AirframeError::Config(c) => c,
         })?;
+        let vehicle = cfg.vehicle.apply(&vehicle).map_err(|e| locate(&e))?;
         let mut sensors_cfg = vehicle.sensors.clone();
         if let Some(d) = &cfg.environment.date {
             sensors_cfg.mag.wmm_date = d.clone();
