@@ -18,6 +18,7 @@
 //! | [`variation`] | a vehicle varied from its airframe file: mass, inertia, CG, aero scales |
 //! | [`config`] | TOML loading with errors that name file, line, column and key |
 //! | [`sim`] | the world (owner of time and the step), scenarios, CSV output |
+//! | [`batch`] | campaigns: many headless runs with dispersed values, on all cores, sharded |
 //! | [`link`] | the PX4 SITL (`simulator_mavlink`) and ground-station links over MAVLink: `sixdof run` |
 
 // `!(x > 0.0)` is how this crate rejects NaN together with out-of-range values; the lint's
@@ -28,6 +29,7 @@ pub mod actuators;
 pub mod aero;
 pub mod airframe;
 pub mod atmosphere;
+pub mod batch;
 pub mod channels;
 pub mod config;
 pub mod dynamics;

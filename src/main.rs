@@ -38,6 +38,36 @@ enum Command {
         #[arg(long, default_value = "-")]
         out: String,
     },
+    /// Fly a campaign: many headless runs of a scenario with dispersed values, on all
+    /// cores; one row per run in OUT/runs.csv and OUT/runs.parquet (docs/campaigns.md).
+    Batch {
+        /// Campaign file (TOML).
+        campaign: PathBuf,
+        /// Directory of the run table (and the per-run logs).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Fly only the first N runs of the campaign.
+        #[arg(long, value_name = "N")]
+        runs: Option<u64>,
+        /// Fly only shard I of N: the runs whose index mod N is I (0-based).
+        #[arg(long, value_name = "I/N", value_parser = parse_shard)]
+        shard: Option<(u64, u64)>,
+        /// Fly only these runs (repeatable): a re-flight of chosen runs.
+        #[arg(long, value_name = "RUN")]
+        only: Vec<u64>,
+        /// Worker threads (default: every core).
+        #[arg(long, value_name = "J")]
+        jobs: Option<usize>,
+        /// Go on with an interrupted campaign in OUT without redoing finished runs.
+        #[arg(long)]
+        resume: bool,
+        /// Also write each run's CSV log, OUT/logs/run-NNNNNN.csv.
+        #[arg(long)]
+        logs: bool,
+        /// Print run RUN's scenario (what `sixdof fly` flies as the campaign does) and exit.
+        #[arg(long, value_name = "RUN")]
+        print_scenario: Option<u64>,
+    },
     /// Validate an airframe file (or built-in name) and print its derived figures.
     Check {
         /// Airframe file or built-in airframe name.
@@ -174,16 +204,50 @@ fn emit(text: &str) -> Result<(), ExitCode> {
 }
 
 fn main() -> ExitCode {
+    let cli = Cli::parse();
+    // a campaign's runs would log each run's parameters: warnings only, unless RUST_LOG
+    let default_level = if matches!(cli.command, Some(Command::Batch { .. })) {
+        "warn"
+    } else {
+        "info"
+    };
     tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
         .with_ansi(colour())
         .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| default_level.into()),
         )
         .init();
-    let cli = Cli::parse();
     match cli.command {
         Some(Command::Fly { scenario, out }) => fly(&scenario, &out),
+        Some(Command::Batch {
+            campaign,
+            out,
+            runs,
+            shard,
+            only,
+            jobs,
+            resume,
+            logs,
+            print_scenario,
+        }) => match print_scenario {
+            Some(i) => print_run_scenario(&campaign, i),
+            None => batch(
+                &campaign,
+                out,
+                sixdof::batch::BatchOptions {
+                    out: PathBuf::new(),
+                    runs,
+                    shard,
+                    only,
+                    jobs,
+                    resume,
+                    logs,
+                    progress: true,
+                },
+            ),
+        },
         Some(Command::Check { airframe }) => check(&airframe),
         Some(Command::Trim {
             condition,
@@ -279,6 +343,97 @@ fn fly(path: &std::path::Path, out: &str) -> ExitCode {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: writing the log failed: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// `I/N` with I < N.
+fn parse_shard(s: &str) -> Result<(u64, u64), String> {
+    let (i, n) = s
+        .split_once('/')
+        .ok_or_else(|| format!("`{s}`: a shard is I/N (e.g. 0/4)"))?;
+    let (i, n): (u64, u64) = (
+        i.trim()
+            .parse()
+            .map_err(|_| format!("`{s}`: I is not a whole number"))?,
+        n.trim()
+            .parse()
+            .map_err(|_| format!("`{s}`: N is not a whole number"))?,
+    );
+    if n == 0 || i >= n {
+        return Err(format!("`{s}`: needs 0 <= I < N"));
+    }
+    Ok((i, n))
+}
+
+fn load_campaign(path: &std::path::Path) -> Result<sixdof::batch::Campaign, ExitCode> {
+    sixdof::batch::Campaign::load(path).map_err(|e| config_error(&e))
+}
+
+fn print_run_scenario(path: &std::path::Path, i: u64) -> ExitCode {
+    let c = match load_campaign(path) {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
+    if i >= c.runs {
+        eprintln!(
+            "error: --print-scenario {i}: the campaign has runs 0..{}",
+            c.runs - 1
+        );
+        return ExitCode::from(2);
+    }
+    match c.scenario_text(i) {
+        Ok(text) => match emit(&text) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(code) => code,
+        },
+        Err(e) => {
+            eprintln!("error: run {i}: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn batch(
+    path: &std::path::Path,
+    out: Option<PathBuf>,
+    mut options: sixdof::batch::BatchOptions,
+) -> ExitCode {
+    let Some(out) = out else {
+        eprintln!("error: sixdof batch needs --out DIR (where the run table goes)");
+        return ExitCode::from(2);
+    };
+    options.out = out;
+    let c = match load_campaign(path) {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
+    match sixdof::batch::run(&c, &options) {
+        Ok(s) => {
+            let outcomes: Vec<String> =
+                s.outcomes.iter().map(|(k, n)| format!("{n} {k}")).collect();
+            eprintln!(
+                "flew {} runs in {:.2} s ({:.1} runs/s, {:.0} x real time, {} threads){}; \
+                 {} rows in {}/runs.csv and runs.parquet: {}",
+                s.flown,
+                s.wall_s,
+                s.flown as f64 / s.wall_s.max(1e-9),
+                s.sim_s / s.wall_s.max(1e-9),
+                s.threads,
+                if s.resumed > 0 {
+                    format!(", {} found finished", s.resumed)
+                } else {
+                    String::new()
+                },
+                s.rows,
+                options.out.display(),
+                outcomes.join(", ")
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
             ExitCode::from(1)
         }
     }

@@ -2,6 +2,7 @@
 
 use super::output::CsvLog;
 use super::scenario::Scenario;
+use super::world::World;
 use std::io::{self, Write};
 use std::time::Instant;
 
@@ -75,9 +76,22 @@ impl OutputClock {
 /// `progress` is set and stderr is a terminal.
 pub fn fly<W: Write>(scenario: &Scenario, out: W, progress: bool) -> io::Result<FlightSummary> {
     let mut world = scenario.world();
-    // The log has no sensor columns: nothing reads the sensors.
-    world.set_sensors_enabled(false);
     let mut log = CsvLog::new(out, world.vehicle())?;
+    let summary = fly_world(scenario, &mut world, progress, &mut |w| log.row(w))?;
+    log.flush()?;
+    Ok(summary)
+}
+
+/// Fly `world` (built from `scenario`) to the scenario's end, a crash or a divergence,
+/// handing it to `on_row` at each output time of the scenario (and at a crash's impact).
+pub fn fly_world(
+    scenario: &Scenario,
+    world: &mut World,
+    progress: bool,
+    on_row: &mut dyn FnMut(&World) -> io::Result<()>,
+) -> io::Result<FlightSummary> {
+    // The rows have no sensor columns: nothing reads the sensors.
+    world.set_sensors_enabled(false);
     let steps = scenario.steps();
     let mut clock = OutputClock::new(scenario.config.dt_s, scenario.config.output_rate_hz);
     let bar = (progress && steps > 50_000).then(|| {
@@ -96,7 +110,7 @@ pub fn fly<W: Write>(scenario: &Scenario, out: W, progress: bool) -> io::Result<
     let mut crashed = None;
     for i in 0..=steps {
         if clock.due(i, world.time_s()) {
-            log.row(&world)?;
+            on_row(world)?;
             rows += 1;
         }
         if i == steps {
@@ -110,7 +124,7 @@ pub fn fly<W: Write>(scenario: &Scenario, out: W, progress: bool) -> io::Result<
                 break;
             }
             Some(super::Stop::Crashed { t_s, reason }) => {
-                log.row(&world)?;
+                on_row(world)?;
                 rows += 1;
                 let message = match &world.vehicle().ground {
                     Some(g) => g.crash_message(&reason),
@@ -130,7 +144,6 @@ pub fn fly<W: Write>(scenario: &Scenario, out: W, progress: bool) -> io::Result<
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    log.flush()?;
     Ok(FlightSummary {
         steps: world.steps(),
         sim_time_s: world.time_s(),

@@ -92,60 +92,7 @@ impl<W: Write> CsvLog<W> {
 
     /// One row for the world's current state.
     pub fn row(&mut self, world: &World) -> io::Result<()> {
-        let a = world.aux();
-        let x = world.state();
-        let ecef = world.environment().earth.ecef(&x.position_e);
-        let q = quat_wxyz(&a.attitude_ned);
-        // one value per column, checked by the compiler (the array's type has COLUMNS' length)
-        let values: [f64; COLUMNS.len()] = [
-            world.time_s(),
-            a.geodetic.lat_rad.to_degrees(),
-            a.geodetic.lon_rad.to_degrees(),
-            a.geodetic.alt_m,
-            a.ned_from_home_m.x,
-            a.ned_from_home_m.y,
-            a.ned_from_home_m.z,
-            ecef.x,
-            ecef.y,
-            ecef.z,
-            x.velocity_b.x,
-            x.velocity_b.y,
-            x.velocity_b.z,
-            a.velocity_ned_mps.x,
-            a.velocity_ned_mps.y,
-            a.velocity_ned_mps.z,
-            a.omega_earth_b.x,
-            a.omega_earth_b.y,
-            a.omega_earth_b.z,
-            x.omega_b.x,
-            x.omega_b.y,
-            x.omega_b.z,
-            q[0],
-            q[1],
-            q[2],
-            q[3],
-            a.euler.phi_rad,
-            a.euler.theta_rad,
-            a.euler.psi_rad,
-            a.aero.alpha_rad,
-            a.aero.beta_rad,
-            a.aero.tas_mps,
-            a.aero.mach,
-            a.aero.qbar_pa,
-            a.air.density_kgpm3,
-            a.air.temperature_k,
-            a.air.pressure_pa,
-            a.air.speed_of_sound_mps,
-            a.gravity_mps2,
-            a.specific_force_b.x,
-            a.specific_force_b.y,
-            a.specific_force_b.z,
-            a.wind_ned_mps.x,
-            a.wind_ned_mps.y,
-            a.wind_ned_mps.z,
-            world.param_changes().len() as f64,
-        ];
-        for (i, v) in values.iter().enumerate() {
+        for (i, v) in values(world).iter().enumerate() {
             if i > 0 {
                 self.out.write_all(b",")?;
             }
@@ -164,6 +111,76 @@ impl<W: Write> CsvLog<W> {
 
     pub fn flush(&mut self) -> io::Result<()> {
         self.out.flush()
+    }
+}
+
+/// The values of [`COLUMNS`] for the world's current state, in order (the CSV row without
+/// the effector columns).
+pub fn values(world: &World) -> [f64; COLUMNS.len()] {
+    let a = world.aux();
+    let x = world.state();
+    let ecef = world.environment().earth.ecef(&x.position_e);
+    let q = quat_wxyz(&a.attitude_ned);
+    // one value per column, checked by the compiler (the array's type has COLUMNS' length)
+    [
+        world.time_s(),
+        a.geodetic.lat_rad.to_degrees(),
+        a.geodetic.lon_rad.to_degrees(),
+        a.geodetic.alt_m,
+        a.ned_from_home_m.x,
+        a.ned_from_home_m.y,
+        a.ned_from_home_m.z,
+        ecef.x,
+        ecef.y,
+        ecef.z,
+        x.velocity_b.x,
+        x.velocity_b.y,
+        x.velocity_b.z,
+        a.velocity_ned_mps.x,
+        a.velocity_ned_mps.y,
+        a.velocity_ned_mps.z,
+        a.omega_earth_b.x,
+        a.omega_earth_b.y,
+        a.omega_earth_b.z,
+        x.omega_b.x,
+        x.omega_b.y,
+        x.omega_b.z,
+        q[0],
+        q[1],
+        q[2],
+        q[3],
+        a.euler.phi_rad,
+        a.euler.theta_rad,
+        a.euler.psi_rad,
+        a.aero.alpha_rad,
+        a.aero.beta_rad,
+        a.aero.tas_mps,
+        a.aero.mach,
+        a.aero.qbar_pa,
+        a.air.density_kgpm3,
+        a.air.temperature_k,
+        a.air.pressure_pa,
+        a.air.speed_of_sound_mps,
+        a.gravity_mps2,
+        a.specific_force_b.x,
+        a.specific_force_b.y,
+        a.specific_force_b.z,
+        a.wind_ned_mps.x,
+        a.wind_ned_mps.y,
+        a.wind_ned_mps.z,
+        world.param_changes().len() as f64,
+    ]
+}
+
+/// The value of effector column `j` ([`effector_columns`]) for the world's current state.
+pub fn effector_value(world: &World, j: usize) -> f64 {
+    let surfaces = world.actuators().surface_deflections_rad();
+    match surfaces.get(j) {
+        Some(v) => *v,
+        None => {
+            let p = &world.vehicle().propulsors[j - surfaces.len()];
+            world.actuators().motor_command(p.channel)
+        }
     }
 }
 

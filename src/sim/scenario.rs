@@ -211,14 +211,27 @@ impl Scenario {
         dir: &Path,
         locate: &dyn Fn(&ValidationError) -> ConfigError,
     ) -> Result<Scenario, ConfigError> {
-        let schedule = cfg.validate().map_err(|e| locate(&e))?;
-        let vehicle = crate::airframe::resolve(&cfg.airframe, dir).map_err(|e| match e {
+        // the scenario's own keys first, then the airframe file (the order of the messages)
+        cfg.validate().map_err(|e| locate(&e))?;
+        let airframe = crate::airframe::resolve(&cfg.airframe, dir).map_err(|e| match e {
             crate::airframe::AirframeError::Unknown(msg) => {
                 locate(&ValidationError::new("airframe", msg))
             }
             crate::airframe::AirframeError::Config(c) => c,
         })?;
-        let vehicle = cfg.vehicle.apply(&vehicle).map_err(|e| locate(&e))?;
+        Scenario::with_airframe(cfg, &airframe, file, locate)
+    }
+
+    /// As [`Scenario::from_config`], with the airframe `cfg.airframe` names already loaded
+    /// (a campaign loads it once for all its runs).
+    pub fn with_airframe(
+        cfg: ScenarioConfig,
+        airframe: &Vehicle,
+        file: &str,
+        locate: &dyn Fn(&ValidationError) -> ConfigError,
+    ) -> Result<Scenario, ConfigError> {
+        let schedule = cfg.validate().map_err(|e| locate(&e))?;
+        let vehicle = cfg.vehicle.apply(airframe).map_err(|e| locate(&e))?;
         let mut sensors_cfg = vehicle.sensors.clone();
         if let Some(d) = &cfg.environment.date {
             sensors_cfg.mag.wmm_date = d.clone();
