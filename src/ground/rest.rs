@@ -15,7 +15,7 @@ use nalgebra::{Matrix3, Vector3};
 /// Initial state at rest, heading psi, ground at `ground_down_m` of the local NED at home:
 /// `position_ned = (north, east, ground_down_m - height_agl_m)` (for WGS-84: altitude =
 /// ground altitude + `height_agl_m`), `attitude = pose.attitude(psi)`, zero velocity and
-/// body rate relative to the Earth, and [`GroundState::anchored_at`] that input.
+/// body rate relative to the Earth, and [`super::GroundState::anchored_at`] that input.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RestPose {
     /// Height of the CG above the ground, m.
