@@ -2,9 +2,9 @@
 //! deflections and motor commands, with the servo's limits, rate limit and lag.
 //!
 //! Owns the `[[surfaces]]` schema, its validation, the channel map (which channel drives a
-//! motor or a surface), the servo dynamics and the surface mixes. Uses [`crate::channels`]
-//! (the channel count, roles and sanitiser), [`crate::aero`] (the deflections it feeds) and
-//! [`crate::config`] (validation errors).
+//! motor or a surface), the servo dynamics and the surface mixes. May use:
+//! [`crate::channels`] (the channel count, roles and sanitiser), [`crate::aero`] (the
+//! deflections it feeds) and [`crate::config`] (validation errors); nothing above physics.
 //!
 //! Each control surface is one `[[surfaces]]` table of the airframe file:
 //!

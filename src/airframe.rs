@@ -1,5 +1,10 @@
 //! The airframe file: one TOML per vehicle under `airframes/`, SI units, the unit in every
 //! key name, unknown keys rejected. It builds the validated [`Vehicle`] the world flies.
+//!
+//! May use: [`crate::actuators`], [`crate::aero`], [`crate::atmosphere`],
+//! [`crate::channels`], [`crate::config`], [`crate::dynamics`], [`crate::ground`],
+//! [`crate::launcher`], [`crate::mass`], [`crate::output_map`], [`crate::propulsion`],
+//! [`crate::sensors`] and [`crate::units`]: the parts of the vehicle; nothing above physics.
 
 use crate::actuators::{Actuators, SurfaceConfig};
 use crate::aero::{AeroConfig, AeroModel};

@@ -2,7 +2,7 @@
 //! the one sanitiser every command passes through before the physics sees it.
 //!
 //! Owns [`CHANNELS`], [`ChannelCommands`], [`ChannelRole`] and its range, the range
-//! tolerance, and [`Sanitiser`]. Uses nothing else of the crate: the physics modules
+//! tolerance, and [`Sanitiser`]. May use: nothing else in the crate; the physics modules
 //! (actuators, propulsion, ground, airframe) and the links above them build on it.
 //!
 //! # Sanitising

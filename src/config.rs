@@ -1,5 +1,7 @@
 //! TOML files (airframes, scenarios) with errors that name file, line, column and key.
 //!
+//! May use: nothing else in the crate.
+//!
 //! Every error that loading a configuration file can produce is a [`ConfigError`], printed as
 //!
 //! ```text

@@ -1,5 +1,7 @@
 //! Frames and attitude conventions, one set for the whole crate.
 //!
+//! May use: nothing else in the crate.
+//!
 //! * Earth frame: local NED (north, east, down) at the home point for the flat Earth, or
 //!   ECEF for the WGS-84 Earth; both are called "frame E" by the equations of motion.
 //! * Body frame: FRD (forward, right, down), origin at the centre of gravity.

@@ -1,6 +1,8 @@
 //! A catapult or hand launch: a force along a body direction, through the CG, for a fixed
 //! time once the autopilot arms and opens the throttle.
 //!
+//! May use: [`crate::config`] and [`crate::frames`]; nothing above physics.
+//!
 //! # The `[launcher]` table of an airframe file
 //!
 //! ```toml

@@ -18,6 +18,14 @@
 //! | [`config`] | TOML loading with errors that name file, line, column and key |
 //! | [`sim`] | the world (owner of time and the step), scenarios, CSV output |
 //! | [`link`] | the PX4 SITL (`simulator_mavlink`) and ground-station links over MAVLink: `sixdof run` |
+//!
+//! # Layers
+//!
+//! Physics (every module above but [`sim`] and [`link`]) uses neither [`sim`] nor [`link`];
+//! the simulation ([`sim`]) may use the physics but not [`link`]; [`link`] is on top. Each
+//! module's documentation says what it may use in a sentence that starts "May use:", and
+//! `tests/layering.rs` checks those sentences against the code and the layers. This root
+//! only declares the modules. May use: nothing.
 
 // `!(x > 0.0)` is how this crate rejects NaN together with out-of-range values; the lint's
 // suggested `partial_cmp` spelling would hide that intent.

@@ -1,5 +1,8 @@
 //! `sixdof`: the command-line front end.
 //!
+//! May use: the library's [`sixdof::airframe`], [`sixdof::config`], [`sixdof::sim`] and
+//! [`sixdof::link`].
+//!
 //! Exit codes: 0 success, 1 I/O or runtime failure (a file that cannot be read or written, a
 //! socket, a trim that did not converge), 2 bad input (a configuration file or an argument),
 //! 3 the simulation diverged, 4 the vehicle crashed. A closed standard output (`| head`)

@@ -1,5 +1,7 @@
 //! Mass properties from the airframe file: mass and inertia tensor about the CG, validated.
 //!
+//! May use: [`crate::config`] and [`crate::dynamics`]; nothing above physics.
+//!
 //! ```toml
 //! [mass]
 //! mass_kg = 1.5

@@ -3,11 +3,11 @@
 //! servo_channels` (SERVOn -> channel); PX4 writes the channels themselves and needs none.
 //!
 //! Owns the `[ardupilot]` schema ([`ArduPilotConfig`]), its validation against the
-//! airframe's channel roles, and the validated routes ([`ArduPilotOutputs`]). Uses
+//! airframe's channel roles, and the validated routes ([`ArduPilotOutputs`]). May use:
 //! [`crate::channels`] (the channel count and roles), [`crate::actuators`] (which channel
-//! drives what) and [`crate::config`] (validation errors). The link that speaks ArduPilot's
-//! protocol builds its PWM conversion from [`ArduPilotOutputs`]; the file format and the
-//! conversion are documented with that link.
+//! drives what) and [`crate::config`] (validation errors); nothing above physics. The link
+//! that speaks ArduPilot's protocol builds its PWM conversion from [`ArduPilotOutputs`];
+//! the file format and the conversion are documented with that link.
 
 use crate::actuators::Actuators;
 use crate::channels::{CHANNELS, ChannelRole};

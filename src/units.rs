@@ -1,5 +1,7 @@
 //! Unit conversions at the edges. Everything inside the crate is SI (m, s, kg, N, rad, K, Pa);
 //! the factors below are used only where data enters or leaves in other units.
+//!
+//! May use: nothing else in the crate.
 
 /// Metres per foot (exact).
 pub const M_PER_FT: f64 = 0.3048;

@@ -1,6 +1,8 @@
 //! One aerodynamic coefficient term: a constant, or a table over the angle of attack or over
 //! the Mach number, linearly interpolated and clamped at the ends.
 //!
+//! May use: [`crate::config`]; nothing above physics.
+//!
 //! Written in TOML as a number (`cm_alpha = -0.38`) or an inline table
 //! (`cm_alpha = { alpha_deg = [-10, 0, 10], value = [-0.4, -0.38, -0.2] }`,
 //! `cl_alpha = { mach = [0, 0.5, 0.8], value = [5.6, 6.1, 7.2] }`). Tables are checked and

@@ -1,5 +1,8 @@
 //! `[aero]` of an airframe file: the schema and its validation. The model it builds and the
 //! equations are in the parent module ([`crate::aero`]); the key list is documented there.
+//!
+//! May use: [`crate::config`], [`crate::frames`] and the rest of [`crate::aero`]; nothing
+//! above physics.
 
 use super::coefficient::{Coefficient, CoefficientConfig};
 use super::{AeroModel, Drag, Lateral, Lift, MachModel, Pitch, Polar, Stall};

@@ -1,5 +1,8 @@
 //! Aerodynamics: the stability-derivative model, written as data in `[aero]`.
 //!
+//! May use: [`crate::config`], [`crate::frames`] and [`crate::units`]; nothing above
+//! physics.
+//!
 //! # Model
 //!
 //! Six coefficients, each a sum of named terms (Etkin & Reid, *Dynamics of Flight*, ch. 5;

@@ -1,5 +1,7 @@
 //! Discrete "1 - cosine" gust (MIL-F-8785C 3.7.4; FAR/CS 25.341 use the same shape).
 //!
+//! May use: [`crate::frames`]; nothing above physics.
+//!
 //! MIL-F-8785C writes the gust ramp as v = (v_m / 2) (1 - cos(pi x / d_m)) for 0 <= x <= d_m,
 //! reaching v_m at the gust gradient distance d_m. Here the ramp is followed by its mirror
 //! image, giving the full pulse used for gust-response checks:

@@ -1,5 +1,8 @@
 //! The air: US Standard Atmosphere 1976 and wind (steady, shear, Dryden turbulence, gusts).
 //!
+//! May use: [`crate::config`], [`crate::frames`] and [`crate::units`]; nothing above
+//! physics.
+//!
 //! * [`us1976()`]: still-air properties at a geometric altitude, ISA + dT (module
 //!   [`us1976`](mod@us1976)).
 //! * [`Wind`]: velocity of the air relative to the Earth, NED, as steady + linear shear +

@@ -1,5 +1,7 @@
 //! Dryden turbulence, MIL-F-8785C section 3.7 (and MIL-HDBK-1797 Appendix A, 4.9.2).
 //!
+//! May use: [`crate::units`]; nothing above physics.
+//!
 //! # Spectra (MIL-F-8785C 3.7.2.2, Table V, Dryden form)
 //! With spatial frequency Omega (rad/m):
 //! * Phi_u(Omega) = sigma_u^2 (2 L_u / pi) / (1 + (L_u Omega)^2)

@@ -1,6 +1,8 @@
 //! U.S. Standard Atmosphere, 1976 (NOAA/NASA/USAF, NOAA-S/T 76-1562), 0-86 km geometric
 //! altitude, with the ISA + dT convention of JSBSim's `FGStandardAtmosphere`.
 //!
+//! May use: [`crate::config`] and [`crate::units`]; nothing above physics.
+//!
 //! Method (US-1976 Part 1, section 1.2 and 1.3):
 //! * geometric altitude z -> geopotential altitude H = r0 z / (r0 + z), r0 = 6,356,766 m
 //!   (eq. 18);

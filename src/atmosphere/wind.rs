@@ -1,5 +1,8 @@
 //! Wind: steady vector + linear shear with altitude + Dryden turbulence + 1 - cosine gust.
 //!
+//! May use: [`crate::config`], [`crate::frames`] and the rest of [`crate::atmosphere`] (the
+//! turbulence and the gust); nothing above physics.
+//!
 //! Every wind here is the **velocity of the air relative to the Earth**, NED, m/s (a "west
 //! wind" of 10 m/s blows towards the east: `[0, 10, 0]`). The total is
 //!

@@ -1,5 +1,8 @@
 //! Equations of motion of a rigid body over a (possibly rotating) Earth.
 //!
+//! May use: [`crate::frames`] and the rest of [`crate::dynamics`] (the state); nothing
+//! above physics.
+//!
 //! Frame E is Earth-fixed: the local NED tangent plane (flat Earth) or ECEF (WGS-84). It
 //! rotates with the Earth rate `omega_ie_e` relative to inertial space (zero for the flat
 //! Earth and for a non-rotating ellipsoid). With `C_be` the rotation E -> body,

@@ -1,5 +1,7 @@
 //! Fixed-step integrators: RK4 (default), second-order Adams-Bashforth and forward Euler.
 //!
+//! May use: the rest of [`crate::dynamics`] (the state vector); nothing above physics.
+//!
 //! They advance any `x' = f(t, x)` and know nothing about flight. The Adams-Bashforth method
 //! (the classic flight-simulator choice, one derivative evaluation per step) needs the
 //! previous derivative; its first step after a (re)start is a Heun (RK2) step, which keeps

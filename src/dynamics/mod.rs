@@ -1,6 +1,8 @@
 //! Rigid-body dynamics: the state, its derivative (the equations of motion) and the
 //! fixed-step integrators that advance it. The derivative is a pure function; the
 //! integrators know nothing about flight and can be tested alone.
+//!
+//! May use: [`crate::frames`]; nothing above physics.
 
 pub mod eom;
 pub mod integrate;

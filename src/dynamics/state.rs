@@ -1,4 +1,6 @@
 //! The 13-element rigid-body state.
+//!
+//! May use: [`crate::frames`]; nothing above physics.
 
 use crate::frames::{Quat, Vec3, quat_from_wxyz};
 use nalgebra::SVector;

@@ -1,4 +1,7 @@
 //! Flat Earth: a non-rotating NED tangent plane at the home point.
+//!
+//! May use: [`crate::frames`], [`crate::units`] and the rest of [`crate::earth`]; nothing
+//! above physics.
 
 use super::{FlatGravity, Geodetic, wgs84};
 use crate::frames::{Quat, Vec3};

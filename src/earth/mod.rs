@@ -1,6 +1,8 @@
 //! The Earth: geodesy (WGS-84), gravity and rotation, behind one type the equations of
 //! motion can use without caring which model is chosen.
 //!
+//! May use: [`crate::frames`] and [`crate::units`]; nothing above physics.
+//!
 //! * [`Earth::Flat`]: the SITL default. Frame E is the local NED tangent plane at the home
 //!   point; the plane does not rotate. Latitude, longitude and altitude are computed from it
 //!   for output through WGS-84 (ECEF of home + the NED offset). Gravity is WGS-84 normal

@@ -1,6 +1,9 @@
 //! A round (spherical) Earth with inverse-square gravity: the planet of NESC atmospheric
 //! check cases 4 and 5 (NASA/TM-2015-218675), rotating or not.
 //!
+//! May use: [`crate::frames`] and the rest of [`crate::earth`] (the WGS-84 constants and
+//! NED frame); nothing above physics.
+//!
 //! Frame E is Earth-centred, Earth-fixed (x through latitude 0, longitude 0, z through the
 //! north pole), as for WGS-84. On a sphere the geocentric and geodetic latitudes are the same
 //! angle, so [`Geodetic`] here holds the geocentric latitude, the longitude and the height

@@ -1,5 +1,7 @@
 //! WGS-84 ellipsoid (NIMA TR8350.2): geodetic <-> ECEF, the local NED frame, J2 gravity and
 //! normal gravity.
+//!
+//! May use: [`crate::frames`] and the rest of [`crate::earth`]; nothing above physics.
 
 use super::Geodetic;
 use crate::frames::{Quat, Vec3};

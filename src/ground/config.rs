@@ -2,9 +2,9 @@
 //! from the vehicle's mass properties (stiffness from the weight shares at rest, dampers
 //! from the apparent masses). Builds the [`GroundModel`] the rest of the ground module uses.
 //!
-//! Uses [`crate::config`] (validation errors), [`crate::dynamics`] (mass properties),
+//! May use: [`crate::config`] (validation errors), [`crate::dynamics`] (mass properties),
 //! [`crate::frames`], [`crate::channels`] (the channel count) and the rest pose
-//! ([`GroundModel::rest_pose`]) to check that the vehicle can stand.
+//! ([`GroundModel::rest_pose`]) to check that the vehicle can stand; nothing above physics.
 
 use super::{
     DEFAULT_CRASH_SINK_RATE_MPS, DEFAULT_DAMPING_RATIO, DEFAULT_STATIC_COMPRESSION_M, G0_MPS2,

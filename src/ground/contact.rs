@@ -3,8 +3,9 @@
 //! and brake commands read from the channels (where the points are and how they move is
 //! [`super::kinematics`]).
 //!
-//! Uses [`crate::dynamics`] (the wrench), [`crate::frames`], the validated model
-//! ([`super::GroundModel`]) and the friction state ([`super::GroundState`]).
+//! May use: [`crate::dynamics`] (the wrench), [`crate::frames`], the validated model
+//! ([`super::GroundModel`]), the contact kinematics ([`super::kinematics`]) and the
+//! friction state and limits ([`super::GroundState`]); nothing above physics.
 
 use super::friction::friction_coefficients;
 use super::kinematics::{clamp_abs, dot2, finite_or_zero, kinematics, wheel_axes};

@@ -2,8 +2,8 @@
 //! load factor beyond its limit, the CG below the ground, or a non-finite state; and the
 //! one-line message that reports it.
 //!
-//! Uses the validated model ([`super::GroundModel`]) and the contact output
-//! ([`super::GroundOutput`]).
+//! May use: the validated model ([`super::GroundModel`]) and the contact output
+//! ([`super::GroundOutput`]); nothing above physics.
 
 use super::{G0_MPS2, GroundModel, GroundOutput};
 

@@ -1,8 +1,8 @@
 //! The friction state: one bristle anchor and one stick/slide flag per contact, advanced
 //! once per step ([`GroundState::update`]), and the friction limits of a contact.
 //!
-//! Uses [`crate::frames`], the validated model ([`super::GroundModel`]) and the contact
-//! kinematics of [`super::contact`].
+//! May use: [`crate::frames`], the validated model ([`super::GroundModel`]) and the contact
+//! kinematics of [`super::kinematics`]; nothing above physics.
 
 use super::kinematics::{clamp_abs, dot2, finite_or_zero, kinematics, wheel_axes};
 use super::{Contact, ContactInput, GroundCommands, GroundModel, MAX_CONTACTS, STICK_SPEED_MPS};

@@ -3,7 +3,8 @@
 //! ([`kinematics`], [`wheel_axes`]), the steering and brake commands ([`GroundCommands`]),
 //! and the small numeric guards both the contact forces and the friction state use.
 //!
-//! Uses [`crate::frames`] and the validated contact ([`super::Contact`]).
+//! May use: [`crate::frames`] and the validated contact ([`super::Contact`]); nothing above
+//! physics.
 
 use super::{Contact, ContactKind, MAX_CONTACTS};
 use crate::frames::{Quat, Vec3};

@@ -201,14 +201,15 @@
 //!
 //! # Files
 //!
-//! Each file owns one job and uses only the crate's lower layers ([`crate::config`],
-//! [`crate::dynamics`], [`crate::frames`], [`crate::units`], [`crate::channels`]) and its
-//! siblings here:
+//! Each file owns one job (below). May use: [`crate::config`], [`crate::dynamics`],
+//! [`crate::frames`], [`crate::units`], [`crate::channels`] and each other; nothing above
+//! physics.
 //!
 //! | file | owns |
 //! |---|---|
 //! | `config.rs` | the `[ground]` schema, validation and defaults: [`GroundConfig`] -> [`GroundModel`] |
-//! | `contact.rs` | the contact kinematics, the normal and friction forces ([`forces`]), the commands |
+//! | `kinematics.rs` | where the contacts are and how they move ([`ContactInput`]), the numeric guards |
+//! | `contact.rs` | the normal and friction forces ([`forces`]), the commands ([`GroundModel::commands`]) |
 //! | `friction.rs` | the bristle friction state and its once-per-step update ([`GroundState`]) |
 //! | `rest.rs` | the rest pose ([`RestPose`], [`GroundModel::rest_pose`]) |
 //! | `crash.rs` | crash detection and its message ([`CrashReason`], [`GroundModel::impact`]) |

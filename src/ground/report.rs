@@ -1,7 +1,8 @@
 //! The ground's figures for `sixdof check`: per contact its stiffness, damping, friction,
 //! and its load, compression and frequency at rest.
 //!
-//! Uses the validated model ([`super::GroundModel`]) and its rest pose.
+//! May use: the validated model ([`super::GroundModel`]) and its rest pose; nothing above
+//! physics.
 
 use super::{ContactKind, G0_MPS2, GroundModel};
 

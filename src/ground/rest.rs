@@ -1,8 +1,8 @@
 //! The rest pose: the CG height, pitch and roll at which the contacts' springs carry the
 //! weight with zero moment, found as the minimum of the potential energy.
 //!
-//! Uses [`crate::config`] (validation errors), [`crate::frames`] and the validated model
-//! ([`super::GroundModel`]).
+//! May use: [`crate::config`] (validation errors), [`crate::frames`] and the validated
+//! model ([`super::GroundModel`]); nothing above physics.
 
 use super::{ContactInput, GroundModel, MAX_CONTACTS};
 use crate::config::ValidationError;

@@ -3,6 +3,8 @@
 //! everything that is wrong. Encoding is MAVLink 2 only (the extension fields
 //! `HIL_SENSOR.id` and `HIL_GPS.id` exist only there).
 //!
+//! May use: nothing else in the crate.
+//!
 //! Frame layout (mavlink.io "Serialization", packet formats):
 //!
 //! ```text

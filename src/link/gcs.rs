@@ -1,6 +1,9 @@
 //! The ground-station view: the plant as a vehicle in QGroundControl or MAVProxy, over UDP
 //! (`--gcs udp:HOST:PORT`, 14550 by convention). Pure: the caller passes the wall time.
 //!
+//! May use: [`crate::airframe`], [`crate::frames`], [`crate::propulsion`], [`crate::sim`],
+//! [`crate::units`] and the rest of [`crate::link`].
+//!
 //! Sent, on the wall clock (so a stalled simulation still shows a live link):
 //! HEARTBEAT at 1 Hz (MAV_TYPE from the airframe: quad/hexa/octo/tricopter by the number of
 //! lift rotors, fixed wing with an aerodynamic model, generic otherwise; MAV_AUTOPILOT_GENERIC;

@@ -16,9 +16,9 @@
 //! manual control only while the protocol allows it (PX4 with no autopilot connected;
 //! never on the ArduPilot link, where ArduPilot flies).
 //!
-//! Uses the link's parts ([`super::protocol`], [`super::plant`], [`super::gcs`],
-//! [`super::params`], [`super::codec`]) and the protocols' statistics types; does no
-//! physics.
+//! May use: [`crate::sim`] (the world), the link's parts ([`super::protocol`],
+//! [`super::plant`], [`super::gcs`], [`super::params`], [`super::codec`]) and the
+//! protocols' statistics types; does no physics.
 
 use super::RunConfig;
 use super::ardupilot::ArduPilotStats;

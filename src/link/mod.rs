@@ -1,6 +1,11 @@
 //! The autopilot and ground-station links: the plant that a real PX4 SITL or ArduPilot SITL
 //! connects to.
 //!
+//! May use: [`crate::sim`] and the physics modules ([`crate::airframe`],
+//! [`crate::channels`], [`crate::config`], [`crate::dynamics`], [`crate::frames`],
+//! [`crate::output_map`], [`crate::propulsion`], [`crate::sensors`], [`crate::units`]); it
+//! is the top layer.
+//!
 //! # `sixdof run`
 //!
 //! ```text

@@ -15,6 +15,8 @@
 //!
 //! Requests are for us when `target_system` is the plant's system id (or 0, broadcast).
 //! Pure: messages in, messages out.
+//!
+//! May use: [`crate::sim`] (the parameters and the world).
 
 use crate::sim::params::{PARAMS, Param};
 use crate::sim::{Source, World};

@@ -9,7 +9,7 @@
 //! logged in one place, and resets it only through [`Plant::reset`], so the log moves on to
 //! the next file and the sanitiser's counts survive. Pure: no sockets, no clock.
 //!
-//! Uses [`crate::sim`] (the world, its log, its parameters) and [`crate::channels`].
+//! May use: [`crate::sim`] (the world, its log, its parameters) and [`crate::channels`].
 
 use crate::channels::{CHANNELS, ChannelCommands};
 use crate::sim::output::SessionLog;

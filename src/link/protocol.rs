@@ -2,6 +2,8 @@
 //! [`Datagrams`] its replies are written into, and its part of the status line
 //! ([`Status`]).
 //!
+//! May use: the rest of [`crate::link`] (the plant, the link health).
+//!
 //! A protocol owns its wire format and its lockstep: it turns the bytes the transport
 //! received into steps of the [`Plant`] and reply bytes, and says when it next has
 //! something to do. The host ([`super::host`]) owns everything else: the world's log and

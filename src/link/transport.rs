@@ -21,6 +21,8 @@
 //! One current-thread tokio runtime runs it all; the physics step happens inline, between
 //! socket events (it takes microseconds). A new protocol adds its [`LinkKind`], its port
 //! and, if none of the three fits, its socket kind here.
+//!
+//! May use: the rest of [`crate::link`] (the host).
 
 use super::host::{Host, Hosted, LinkStats, Outbox};
 use std::io;

@@ -109,8 +109,9 @@
 //! The lists of keys in the messages come from the structs themselves.
 //!
 //! Owns the entry's schema ([`PropulsorConfig`], [`PropulsorKind`], [`Spin`], the common
-//! keys) and the two steps; the kinds' own structs live with their models. Uses `serde`,
-//! the keys machinery of `keys` and [`crate::config`] for the TOML wording of errors.
+//! keys) and the two steps; the kinds' own structs live with their models. May use:
+//! `serde`, the keys machinery of `keys`, the kinds' own structs and [`crate::config`] for
+//! the TOML wording of errors; nothing above physics.
 
 use super::electric_prop::ElectricPropConfig;
 use super::jet::JetConfig;

@@ -13,8 +13,9 @@
 //! The current is `i = Q / KQ + i0`. Disarmed, the motor is braked and produces nothing;
 //! armed at zero throttle it windmills as the book's model says.
 //!
-//! Owns [`ElectricPropConfig`], its keys, and [`ElectricProp`]; uses the checks of
-//! [`super::validate`] and the shared [`super::Load`] / [`super::Flow`] of the dispatch.
+//! Owns [`ElectricPropConfig`], its keys, and [`ElectricProp`]. May use: [`crate::config`],
+//! [`crate::frames`], the checks of [`super::validate`] and the shared [`super::Load`] /
+//! [`super::Flow`] of the dispatch; nothing above physics.
 
 use super::spin::Spin;
 use super::validate::{finite, non_negative, positive};

@@ -15,9 +15,9 @@
 //! the optional torque limit (an electric motor's current-limited stall torque) keeps it
 //! finite at `w = 0`. The engine never brakes (`Q_e >= 0`).
 //!
-//! Owns [`Engine`], the shapes of its curves and the validation of a power-mode
-//! propeller's keys; uses [`super::table`], the checks of [`super::validate`] and
-//! [`crate::config::ValidationError`].
+//! Owns [`Engine`] and the shapes of its curves ([`PowerCurveConfig`],
+//! [`ThrottleCurveConfig`]); the propeller that it drives validates its keys
+//! ([`super::propeller`]). May use: [`super::table`]; nothing above physics.
 
 use super::table::Table;
 use serde::Deserialize;

@@ -5,9 +5,10 @@
 //! ceiling (FLIGHT lets it go negative). `delta_t` is the spool, the throttle command
 //! followed with the spool lag.
 //!
-//! Owns [`JetConfig`], its keys and their defaults, and [`Jet`]; uses the US-1976
-//! sea-level density, the checks of [`super::validate`] and the shared [`super::Load`] /
-//! [`super::Flow`] of the dispatch.
+//! Owns [`JetConfig`], its keys and their defaults, and [`Jet`]. May use: the US-1976
+//! sea-level density of [`crate::atmosphere`], [`crate::config`], [`crate::frames`], the
+//! checks of [`super::validate`] and the shared [`super::Load`] / [`super::Flow`] of the
+//! dispatch; nothing above physics.
 
 use super::validate::{finite, non_negative, positive};
 use super::{Flow, Load, PropulsorState};

@@ -7,8 +7,8 @@
 //! [`keys_of`] reads a struct's keys from its derived `Deserialize`, so the lists of keys
 //! come from the types and no copy of them is kept.
 //!
-//! Owns nothing but this machinery; uses `serde`, the `toml` value tree and the TOML key
-//! syntax of [`crate::config`].
+//! Owns nothing but this machinery. May use: `serde`, the `toml` value tree and the TOML
+//! key syntax of [`crate::config`]; nothing above physics.
 
 use crate::config::join_key;
 use serde::de::value::MapAccessDeserializer;

@@ -5,8 +5,8 @@
 //! speeding up or the one for slowing down (Gazebo's `timeConstantUp`,
 //! `timeConstantDown`; a propeller has one for both).
 //!
-//! Owns [`SpeedLag`] and its validation; uses [`super::PropulsorState`] and the checks of
-//! [`super::validate`].
+//! Owns [`SpeedLag`] and its validation. May use: [`crate::config`],
+//! [`super::PropulsorState`] and the checks of [`super::validate`]; nothing above physics.
 
 use super::PropulsorState;
 use super::validate::{non_negative, positive};

@@ -17,9 +17,9 @@
 //! | `lag` | the speed command and first-order lag of rotors and speed-commanded propellers |
 //! | `table`, `roots`, `validate` | piecewise-linear tables, the shaft solves' root finders, the checks of single values |
 //!
-//! The models may use [`crate::frames`], the US-1976 constants of [`crate::atmosphere`],
-//! [`crate::dynamics::Wrench`] and [`crate::config::ValidationError`]; nothing of the
-//! simulation or the links.
+//! May use: [`crate::frames`], the US-1976 constants of [`crate::atmosphere`],
+//! [`crate::dynamics::Wrench`], [`crate::config::ValidationError`] and
+//! [`crate::channels::CHANNELS`]; nothing above physics.
 //!
 //! # Conventions
 //!

@@ -8,9 +8,10 @@
 //! or, when `max_power_w` or `power_curve` is given, by an engine's shaft power ("power
 //! mode": [`super::engine`] for the engine, [`super::shaft`] for the shaft equation).
 //!
-//! Owns [`PropellerConfig`], the propeller's keys, and [`Propeller`] with its
-//! aerodynamics; uses [`super::table`], [`super::lag`], [`super::engine`], the checks of
-//! [`super::validate`] and the shared [`super::Load`] / [`super::Flow`] of the dispatch.
+//! Owns [`PropellerConfig`], the propeller's keys, and [`Propeller`] with its aerodynamics.
+//! May use: [`crate::config`], [`crate::frames`], [`super::table`], [`super::lag`],
+//! [`super::engine`], the checks of [`super::validate`] and the shared [`super::Load`] /
+//! [`super::Flow`] of the dispatch; nothing above physics.
 
 use super::engine::{Engine, FullPower, PowerCurveConfig, ThrottleCurveConfig};
 use super::lag::{SpeedLag, speed_lag};

@@ -2,7 +2,7 @@
 //! variant of regula falsi and a geometric-mean bisection. Each takes a sign change
 //! `f(lo) > 0 >= f(hi)` and returns a point of it to 1e-13 relative.
 //!
-//! Owns nothing but the two functions; uses only `f64`.
+//! Owns nothing but the two functions. May use: nothing else in the crate (only `f64`).
 
 /// The Illinois variant of regula falsi (Dowell & Jarratt 1971) for a sign change of `f`,
 /// with `lo < hi`, `f(lo) > 0` and `f(hi) <= 0`: superlinear (order ~1.44), so the shaft

@@ -15,9 +15,10 @@
 //! Gazebo's ad-hoc linear fade of thrust to zero at 25 m/s of axial speed is not
 //! modelled. The speed follows its command with the lag of [`super::lag`].
 //!
-//! Owns [`RotorConfig`], the rotor's keys, and [`Rotor`]; uses the US-1976 sea-level
-//! density, [`super::lag`], the checks of [`super::validate`] and the shared
-//! [`super::Load`] / [`super::Flow`] of the dispatch.
+//! Owns [`RotorConfig`], the rotor's keys, and [`Rotor`]. May use: the US-1976 sea-level
+//! density of [`crate::atmosphere`], [`crate::config`], [`super::lag`], the checks of
+//! [`super::validate`] and the shared [`super::Load`] / [`super::Flow`] of the dispatch;
+//! nothing above physics.
 
 use super::lag::{SpeedLag, speed_lag};
 use super::spin::Spin;

@@ -40,8 +40,8 @@
 //!   keeps the state quasi-static (the propeller's speed lag is then left out, as
 //!   `electric_prop` leaves it out).
 //!
-//! Owns the solves on [`Propeller`] with its [`Engine`]; uses the root finders of
-//! [`super::roots`].
+//! Owns the solves on [`Propeller`] with its [`Engine`]. May use: the engine, the propeller
+//! and the root finders of [`super::roots`]; nothing above physics.
 
 use super::engine::Engine;
 use super::propeller::Propeller;

@@ -1,5 +1,7 @@
 //! The sense of rotation of a propulsor, shared by the models that spin (rotor, propeller,
 //! electric prop) and the configuration that reads it.
+//!
+//! May use: nothing else in the crate.
 
 use serde::Deserialize;
 

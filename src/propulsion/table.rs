@@ -4,7 +4,8 @@
 //! breakpoints); evaluated with or without the slope of the segment, which the shaft's
 //! Newton solve needs.
 //!
-//! Owns [`Table`]; uses [`crate::config::ValidationError`] for its build errors.
+//! Owns [`Table`]. May use: [`crate::config::ValidationError`] for its build errors;
+//! nothing above physics.
 
 use crate::config::ValidationError;
 

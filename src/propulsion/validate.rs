@@ -2,8 +2,8 @@
 //! non-negative numbers, finite vectors, a non-zero thrust axis (normalised), an output
 //! channel in range. Each error names the key it was given.
 //!
-//! Owns nothing but the checks; uses [`crate::config::ValidationError`],
-//! [`crate::frames::Vec3`] and [`crate::channels::CHANNELS`].
+//! Owns nothing but the checks. May use: [`crate::config::ValidationError`],
+//! [`crate::frames::Vec3`] and [`crate::channels::CHANNELS`]; nothing above physics.
 
 use crate::channels::CHANNELS;
 use crate::config::ValidationError;

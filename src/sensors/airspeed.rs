@@ -1,5 +1,8 @@
 //! Differential pressure of a pitot-static probe.
 //!
+//! May use: [`crate::config`], [`crate::frames`] and the rest of [`crate::sensors`];
+//! nothing above physics.
+//!
 //! `dp = sign(V_p) 1/2 rho V_p^2`, with `V_p` the air-relative velocity at the probe along its
 //! axis: `V_p = a . (v_air_b + omega x r)` (the incompressible Bernoulli relation; the
 //! compressibility correction is below 0.3 % up to Mach 0.1 and is left out, as PX4 leaves it

@@ -1,5 +1,8 @@
 //! Barometer: static pressure and temperature at the sensor, and the pressure altitude.
 //!
+//! May use: [`crate::atmosphere`], [`crate::config`], [`crate::frames`], [`crate::units`]
+//! and the rest of [`crate::sensors`]; nothing above physics.
+//!
 //! * Pressure: the world's atmosphere at the CG ([`TrueState::air`], US-1976 with the run's
 //!   temperature offset) carried to the sensor height by the hydrostatic equation
 //!   `dp = -rho g dh` (the lever arm is centimetres, so the linear form is exact to < 1e-4 Pa).

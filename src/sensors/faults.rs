@@ -3,6 +3,9 @@
 //! sampled, so a model's own noise streams draw the same numbers with and without a fault
 //! (a run that clears a fault goes on exactly as the run without it would have).
 //!
+//! May use: [`crate::atmosphere`], [`crate::frames`] and the rest of [`crate::sensors`];
+//! nothing above physics.
+//!
 //! What each does to [`super::SensorReadings`]:
 //! * `gps_disabled`: no report is released (`gps.updated` false; the receiver keeps
 //!   tracking, so re-enabling resumes at the next report), as ArduPilot's `SIM_GPS_DISABLE`.

@@ -1,6 +1,9 @@
 //! GPS receiver: WGS-84 position, NED velocity, accuracy estimates and fix status, as
 //! MAVLink HIL_GPS carries them.
 //!
+//! May use: [`crate::config`], [`crate::earth`], [`crate::frames`] and the rest of
+//! [`crate::sensors`]; nothing above physics.
+//!
 //! * Samples at `rate_hz`, each computed from the true state at its sample time and released
 //!   `latency_s` later (a fixed-size delay line built once; no allocation per step).
 //! * Position error per axis (north, east, down): a first-order Gauss-Markov drift of

@@ -1,6 +1,9 @@
 //! Inertial measurement unit: accelerometer (specific force) and gyroscope (body rates) at a
 //! point of the body, sampled every physics step.
 //!
+//! May use: [`crate::config`], [`crate::frames`], [`crate::units`] and the rest of
+//! [`crate::sensors`]; nothing above physics.
+//!
 //! * Accelerometer: the specific force (non-gravitational acceleration) at the IMU, body FRD,
 //!   so a level vehicle at rest reads (0, 0, -g). At a lever arm `r` from the CG, by the
 //!   acceleration of a body-fixed point of a rigid body (the "lever-arm" or "size effect" term

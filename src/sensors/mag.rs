@@ -1,6 +1,9 @@
 //! Magnetometer: the main geomagnetic field of the World Magnetic Model at the vehicle and the
 //! simulation date, in body axes, gauss.
 //!
+//! May use: [`crate::config`], [`crate::earth`], [`crate::frames`], [`crate::units`] and
+//! the rest of [`crate::sensors`]; nothing above physics.
+//!
 //! * Field: WMM2025 (WMM2020 for dates in 2020-2024) through the `world_magnetic_model` crate
 //!   (NOAA/BGS WMM2025 Technical Report, doi:10.25923/prbc-s316): north, east, down
 //!   components `X, Y, Z` at the geodetic position, rotated into the body:

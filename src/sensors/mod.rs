@@ -3,6 +3,9 @@
 //! HIL_SENSOR and HIL_GPS (body FRD, NED). The wire's units (hPa, deg C, gauss) and the
 //! HIL_SENSOR bit flags belong to the PX4 link (`crate::link::px4`), which converts at the edge.
 //!
+//! May use: [`crate::atmosphere`], [`crate::config`], [`crate::earth`], [`crate::frames`]
+//! and [`crate::units`]; nothing above physics.
+//!
 //! Each sensor is a pure function of the true state ([`TrueState`], what the world knows at
 //! the CG each step) and of its own noise state. [`Sensors::step`] is called once per physics
 //! step and returns [`SensorReadings`]: every sensor's latest value and whether it updated at

@@ -1,5 +1,7 @@
 //! Noise processes and sample scheduling shared by the sensor models.
 //!
+//! May use: [`crate::frames`]; nothing above physics.
+//!
 //! * Every sensor draws from its own ChaCha8 stream: the run seed is the key
 //!   (`ChaCha8Rng::seed_from_u64(seed)`) and the sensor's fixed stream number is the ChaCha
 //!   nonce (`set_stream`). The numbers ([`STREAM_ACCEL`], ...) spell four ASCII letters, like

@@ -1,4 +1,7 @@
 //! Headless flight of a scenario: as fast as it can, CSV out.
+//!
+//! May use: the rest of [`crate::sim`] (the scenario, the CSV log); nothing above the
+//! simulation.
 
 use super::output::CsvLog;
 use super::scenario::Scenario;

@@ -1,6 +1,9 @@
 //! The linear model about a trim: the Jacobians A (state) and B (controls) of the full
 //! nonlinear model, by central differences, and its modes.
 //!
+//! May use: [`crate::actuators`], [`crate::dynamics`], [`crate::frames`] and the rest of
+//! [`crate::sim`] (the trim, the world); nothing above the simulation.
+//!
 //! # State
 //!
 //! Twelve states in the order of Stengel's FLIGHT (*Flight Dynamics*, 2004, sec. 3.6;

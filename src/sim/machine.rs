@@ -1,5 +1,8 @@
 //! Machine-readable output of `sixdof trim --json` and `sixdof linearize`: JSON documents
 //! and CSV matrices, every field named with its unit.
+//!
+//! May use: the rest of [`crate::sim`] (the trim, the linear model, the modes, the world);
+//! nothing above the simulation.
 
 use super::linearize::{Linear, Root, STATE_NAMES, STATE_UNITS};
 use super::modes::{Modes, Oscillation};

@@ -1,5 +1,11 @@
 //! The simulation: the world that owns time and the step, scenario files and their control
 //! schedules, headless flight and CSV output.
+//!
+//! May use: the physics modules ([`crate::actuators`], [`crate::aero`],
+//! [`crate::airframe`], [`crate::atmosphere`], [`crate::channels`], [`crate::config`],
+//! [`crate::dynamics`], [`crate::earth`], [`crate::frames`], [`crate::ground`],
+//! [`crate::launcher`], [`crate::propulsion`], [`crate::sensors`], [`crate::units`]);
+//! nothing above the simulation.
 
 pub mod builder;
 pub mod fly;

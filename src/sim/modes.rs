@@ -4,6 +4,9 @@
 //! *Dynamics of Flight*, ch. 6-7): short period and phugoid, Dutch roll, roll subsidence
 //! and spiral. These leave out the couplings between the sets and with the height;
 //! [`super::linearize::roots`] gives the roots of the whole A.
+//!
+//! May use: the rest of [`crate::sim`] (the trim, the linear model, the world); nothing
+//! above the simulation.
 
 use super::trim::Trim;
 use super::world::World;

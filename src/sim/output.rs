@@ -1,6 +1,9 @@
 //! CSV output: one header row, SI units, the unit in every column name, using the column
 //! names of the reference oracles where they exist. Numbers are written in Rust's shortest
 //! round-trip form, so a value read back is bit-identical and two runs give identical bytes.
+//!
+//! May use: [`crate::airframe`], [`crate::frames`] and the rest of [`crate::sim`] (the
+//! world); nothing above the simulation.
 
 use super::world::World;
 use crate::airframe::Vehicle;

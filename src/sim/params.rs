@@ -1,6 +1,8 @@
 //! Named simulation parameters: the one registry that a world or scenario file (`[params]`,
 //! `[[param_changes]]`), a time schedule and the MAVLink parameter protocol all set.
 //!
+//! May use: [`crate::config`]; nothing above the simulation.
+//!
 //! Names follow ArduPilot's SITL parameters (`libraries/SITL/SITL.cpp`, `SIM_*`) where one
 //! exists, with their meaning; the units are SI except where ArduPilot's name fixes
 //! another (degrees for `SIM_WIND_DIR`, milligauss for `SIM_MAG_OFS_*`). Every value is a

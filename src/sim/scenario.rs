@@ -1,5 +1,10 @@
 //! Scenario files: an airframe, an initial condition, an environment, a control schedule,
 //! and how long and how finely to fly. `sixdof fly SCENARIO.toml --out FILE.csv` runs one.
+//!
+//! May use: [`crate::airframe`], [`crate::atmosphere`], [`crate::config`],
+//! [`crate::dynamics`], [`crate::earth`], [`crate::frames`], [`crate::ground`],
+//! [`crate::sensors`] and the rest of [`crate::sim`] (the parameters, the schedules, the
+//! world); nothing above the simulation.
 
 use super::params::{self, Param, ParamChangeConfig, ParamSchedule, Source};
 use super::schedule::{ControlEntry, Shape};

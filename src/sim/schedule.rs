@@ -1,4 +1,6 @@
 //! Control schedules: what a scenario commands on each channel as a function of time.
+//!
+//! May use: [`crate::config`]; nothing above the simulation.
 
 use crate::config::ValidationError;
 use serde::Deserialize;

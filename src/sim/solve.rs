@@ -1,6 +1,8 @@
 //! A small damped least-squares (Levenberg-Marquardt) solver with a finite-difference
 //! Jacobian, for trim and static-equilibrium problems of a handful of unknowns.
 //!
+//! May use: nothing else in the crate.
+//!
 //! Under-determined problems (more unknowns than independent residuals, e.g. two ailerons
 //! for one roll equation) converge to the solution nearest the start, which is what a trim
 //! wants: symmetric surfaces stay symmetric.

@@ -1,5 +1,9 @@
 //! Trim: the controls and attitude of steady flight (hover for a multirotor).
 //!
+//! May use: [`crate::actuators`], [`crate::airframe`], [`crate::config`],
+//! [`crate::dynamics`], [`crate::earth`], [`crate::frames`] and the rest of [`crate::sim`]
+//! (the solver, the world); nothing above the simulation.
+//!
 //! Fixed wing, after Stevens, Lewis & Johnson, *Aircraft Control and Simulation* (3rd ed.),
 //! sec. 3.6: the unknowns are alpha, beta and the commands of every propulsor channel and
 //! every control-surface channel (flaps are held at zero). Given the airspeed V, the

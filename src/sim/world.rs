@@ -1,5 +1,10 @@
 //! The world: the one place that owns time and the step.
 //!
+//! May use: [`crate::actuators`], [`crate::aero`], [`crate::airframe`],
+//! [`crate::atmosphere`], [`crate::channels`], [`crate::dynamics`], [`crate::earth`],
+//! [`crate::frames`], [`crate::ground`], [`crate::launcher`], [`crate::propulsion`] and
+//! [`crate::sensors`]; nothing above the simulation.
+//!
 //! One step, in the order the physics needs (JSBSim's FGFDMExec::Run runs its models in the
 //! same spirit):
 //! 1. the caller hands normalised channel commands (a link, or a scenario's schedule) and

@@ -3,9 +3,10 @@
 //! the JSON reply; it turns each datagram into at most one step of the [`Plant`] and one
 //! reply to the datagram's source.
 //!
-//! Uses the link's shared parts ([`crate::link::RunConfig`] and the world builder, the
-//! [`Plant`], the [`Protocol`] trait), [`crate::sim`] (the world's parameters) and its
-//! siblings here.
+//! May use: the link's shared parts ([`crate::link::RunConfig`] and the world builder, the
+//! [`Plant`], the [`Protocol`] trait), [`crate::sim`] (the world and its parameters),
+//! [`crate::sensors`] (the pitot blockage), [`crate::config`] (the error of a bad rate) and
+//! its siblings here.
 
 use super::packet::{FrameKind, FrameTracker, PacketError, ServoPacket, parse_servo_packet};
 use super::reply::{ReplyFields, ReplyValues, write_reply};

@@ -111,11 +111,12 @@
 //! | `reply.rs` | the JSON reply ([`write_reply`]) |
 //! | `link.rs` | the [`super::protocol::Protocol`] the host runs: lockstep, rebuilds at a new rate, replies, the counters ([`ArduPilotLink`], [`ArduPilotStats`]) |
 //!
-//! They may use the physics and simulation layers ([`crate::channels`],
-//! [`crate::output_map`], [`crate::frames`], [`crate::sim`]), the link's shared parts
+//! May use: the physics and simulation layers ([`crate::channels`], [`crate::config`],
+//! [`crate::frames`], [`crate::output_map`], [`crate::sensors`], [`crate::sim`]; the tests
+//! also [`crate::airframe`] and [`crate::dynamics`]), the link's shared parts
 //! ([`super::RunConfig`], [`super::plant::Plant`], [`super::protocol`]) and each other;
-//! nothing here touches a socket. The CSV log, the status line, the statistics and a
-//! ground station (`--gcs`) are the host's ([`super::host`]).
+//! nothing here touches a socket. The CSV log, the status line, the statistics and a ground
+//! station (`--gcs`) are the host's ([`super::host`]).
 
 mod link;
 mod packet;

@@ -2,7 +2,7 @@
 //! "Servo packets"), and what a packet's frame count means for the lockstep
 //! ([`FrameTracker`], "Lockstep").
 //!
-//! Uses only the packet constants of [`super`].
+//! May use: only the packet constants of [`super`].
 
 use super::{HEADER_LEN, MAGIC_16, MAGIC_32, MAX_SERVOS, PACKET_16_LEN, PACKET_32_LEN};
 

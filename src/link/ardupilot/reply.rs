@@ -1,7 +1,7 @@
 //! The JSON reply to one frame: the values it carries, taken from the world, and their
 //! framing and number format (module documentation of [`super`], "Reply").
 //!
-//! Uses [`crate::sim::World`] (the state it reports) and [`crate::frames`].
+//! May use: [`crate::sim::World`] (the state it reports) and [`crate::frames`].
 
 use crate::frames::{Vec3, quat_wxyz};
 use crate::sim::World;

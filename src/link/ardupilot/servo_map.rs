@@ -1,7 +1,7 @@
 //! The airframe's ArduPilot channel map for this link: PWM values to normalised channel
 //! commands, and the armed rule (module documentation of [`super`], "Channel map").
 //!
-//! Uses [`crate::output_map`] (the validated routes), [`crate::channels`] and the PWM
+//! May use: [`crate::output_map`] (the validated routes), [`crate::channels`] and the PWM
 //! constants of [`super`].
 
 use super::{PWM_MAX_US, PWM_MIN_US, PWM_TRIM_US};

@@ -1,5 +1,8 @@
 //! Unit tests of the ArduPilot link: packets, lockstep, replies, the channel map and the
 //! plant, without a network.
+//!
+//! May use: [`crate::airframe`], [`crate::channels`], [`crate::dynamics`],
+//! [`crate::frames`], [`crate::sim`] and the rest of [`crate::link`].
 
 use super::reply::push_number;
 use super::*;

@@ -1,6 +1,8 @@
 //! HIL_SENSOR.fields_updated: which of the message's fields carry a new sample at a step, from
 //! the sensors' readings (MAVLink common.xml, HIL_SENSOR_UPDATED_FLAGS; PX4's
 //! `SimulatorMavlink::handle_message_hil_sensor` reads each group only when its bits are set).
+//!
+//! May use: [`crate::sensors`] (the readings).
 
 use crate::sensors::SensorReadings;
 

@@ -52,9 +52,9 @@
 //! | `mod.rs` | the session state machine of one connection ([`Px4Session`]) and the messages of a step |
 //! | `protocol.rs` | the [`super::protocol::Protocol`] of PX4 over TCP ([`Px4Tcp`]) and over UDP ([`Px4Udp`]): decoding, encoding, connections and sessions, the statistics ([`Px4Stats`]) |
 //!
-//! They may use the link's plant ([`super::plant`]: stepping, pacing, the lockstep
-//! timeout), its codec and protocol trait, and [`crate::sim`]; nothing here touches a
-//! socket.
+//! May use: the link's plant ([`super::plant`]: stepping, pacing, the lockstep timeout),
+//! its codec and protocol trait, [`crate::sim`], [`crate::sensors`] (the readings),
+//! [`crate::frames`] and [`crate::units`]; nothing here touches a socket.
 
 pub mod fields;
 mod protocol;

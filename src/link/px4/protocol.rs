@@ -12,7 +12,7 @@
 //! Every message of a step is encoded (MAVLink 2, system 1, component 200) into its own
 //! datagram of the host's outbox; a stream sends them in one write.
 //!
-//! Uses its session ([`super`]), the link's codec, plant and protocol trait.
+//! May use: its session ([`super`]) and the link's codec, plant and protocol trait.
 
 use super::{Phase, Px4Counters, Px4Session};
 use crate::link::codec::{self, CodecCounters, Encoder, StreamDecoder};

@@ -1,4 +1,6 @@
 //! The lockstep state machine driven with fake wall time (no sockets, no clock).
+//!
+//! May use: [`crate::sim`] and the rest of [`crate::link`].
 use super::*;
 use crate::link::plant::DEFAULT_LOCKSTEP_TIMEOUT;
 use crate::link::{RunConfig, world_for};

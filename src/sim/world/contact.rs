@@ -1,5 +1,8 @@
 //! The ground as the world sees it: the contact input of a state, whether the ground is
 //! in reach, and its forces.
+//!
+//! May use: [`crate::dynamics`], [`crate::ground`] and the rest of the world ([`super`]);
+//! nothing above the simulation.
 
 use super::World;
 use crate::dynamics::RigidBodyState;

@@ -1,6 +1,10 @@
 //! The world's simulation parameters ([`crate::sim::params`]): reading and setting them,
 //! the time schedule of changes, and the faults they put in force.
 //!
+//! May use: [`crate::atmosphere`], [`crate::frames`], [`crate::sensors`], [`crate::units`],
+//! [`crate::sim::params`] and the rest of the world ([`super`]); nothing above the
+//! simulation.
+//!
 //! One source of truth: the wind parameters read and write the wind model
 //! (`SIM_WIND_SPD`/`SIM_WIND_DIR` its steady horizontal wind, `SIM_WIND_TURB` its Dryden
 //! severity), `SIM_GPS_NOISE` the GPS model; the rest live here. Parameters outlive a reset

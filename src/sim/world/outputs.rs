@@ -1,6 +1,10 @@
 //! What the world derives from the state a step reached: the flight condition the next
 //! step starts from, and the auxiliary outputs, evaluated when first read (module
 //! documentation of [`super`]).
+//!
+//! May use: [`crate::aero`], [`crate::dynamics`], [`crate::frames`], [`crate::ground`],
+//! [`crate::propulsion`], [`crate::sensors`] and the rest of the world ([`super`]); nothing
+//! above the simulation.
 
 use super::{AirAt, Auxiliary, Effectors, World};
 use crate::aero::Deflections;
