@@ -5,10 +5,8 @@
 //! altitude at the hover command and climbing above it, and a world file starting the
 //! vehicle in the air.
 //!
-//! Every test uses its own `--instance` (40 + k: here 42, 43 and 48), hence its own ports,
-//! so they run in parallel. Instance 48 is also that of a test in
-//! tests/link_px4_lockstep.rs: another test binary, which `cargo test` never runs alongside
-//! this one.
+//! Every test uses its own `--instance` (40 + k: here 42, 43 and 49), hence its own ports,
+//! so they run in parallel; no other test uses these instances.
 
 mod common;
 
@@ -310,7 +308,7 @@ fn a_world_file_starts_the_vehicle_in_the_air_at_the_altitude_asked() {
     let plant = start(RunConfig {
         airframe: "aerosonde".into(),
         world: Some(path),
-        ..config(48)
+        ..config(49)
     });
     let mut px4 = FakePx4::connect(plant.endpoints.px4_local);
     let mut others = Vec::new();

@@ -6,9 +6,7 @@
 //! of its own.
 //!
 //! Every test uses its own `--instance` (40 + k: here 40, 41, 44, 45 and 48), hence its own
-//! ports, so they run in parallel. Instance 48 is also that of a test in
-//! tests/link_px4_flight.rs: another test binary, which `cargo test` never runs alongside
-//! this one.
+//! ports, so they run in parallel; no other test uses these instances.
 
 mod common;
 
