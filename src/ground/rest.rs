@@ -1,8 +1,8 @@
 //! The rest pose: the CG height, pitch and roll at which the contacts' springs carry the
 //! weight with zero moment, found as the minimum of the potential energy.
 //!
-//! Uses [`crate::config`] (validation errors), [`crate::frames`] and the validated model
-//! ([`super::GroundModel`]).
+//! May use: [`crate::config`] (validation errors), [`crate::frames`] and the validated
+//! model ([`super::GroundModel`]); nothing above physics.
 
 use super::{ContactInput, GroundModel, MAX_CONTACTS};
 use crate::config::ValidationError;
@@ -15,7 +15,7 @@ use nalgebra::{Matrix3, Vector3};
 /// Initial state at rest, heading psi, ground at `ground_down_m` of the local NED at home:
 /// `position_ned = (north, east, ground_down_m - height_agl_m)` (for WGS-84: altitude =
 /// ground altitude + `height_agl_m`), `attitude = pose.attitude(psi)`, zero velocity and
-/// body rate relative to the Earth, and [`GroundState::anchored_at`] that input.
+/// body rate relative to the Earth, and [`super::GroundState::anchored_at`] that input.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RestPose {
     /// Height of the CG above the ground, m.
