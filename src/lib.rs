@@ -23,8 +23,9 @@
 //!
 //! # Layers
 //!
-//! Physics (every module above but [`sim`] and [`link`]) uses neither [`sim`] nor [`link`];
-//! the simulation ([`sim`]) may use the physics but not [`link`]; [`link`] is on top. Each
+//! Physics (every module above but [`sim`], [`batch`] and [`link`]) uses none of those
+//! three; the simulation ([`sim`]) may use the physics but neither [`batch`] nor [`link`];
+//! [`link`] (autopilots) and [`batch`] (campaigns of headless runs) are on top, side by side. Each
 //! module's documentation says what it may use in a sentence that starts "May use:", and
 //! `tests/layering.rs` checks those sentences against the code and the layers. This root
 //! only declares the modules. May use: nothing.

@@ -1,7 +1,7 @@
 //! `sixdof`: the command-line front end.
 //!
-//! May use: the library's [`sixdof::airframe`], [`sixdof::config`], [`sixdof::sim`] and
-//! [`sixdof::link`].
+//! May use: the library's [`sixdof::airframe`], [`sixdof::config`], [`sixdof::sim`],
+//! [`sixdof::batch`] and [`sixdof::link`].
 //!
 //! Exit codes: 0 success, 1 I/O or runtime failure (a file that cannot be read or written, a
 //! socket, a trim that did not converge), 2 bad input (a configuration file or an argument),

@@ -2,7 +2,8 @@
 //! file, what a dispersed campaign changes run by run. Mass and inertia scaled, the CG moved,
 //! the aerodynamic coefficients scaled; the airframe file itself is untouched.
 //!
-//! May use: `airframe`, `aero`, `dynamics`, `frames`, `config`; nothing above physics.
+//! May use: [`crate::airframe`], [`crate::aero`], [`crate::config`] and [`crate::frames`];
+//! nothing above physics.
 //!
 //! ```toml
 //! [vehicle]

@@ -28,11 +28,14 @@ const PHYSICS: &[&str] = &[
     "propulsion",
     "sensors",
     "units",
+    "variation",
 ];
 /// The simulation layer, above physics.
 const SIM: &str = "sim";
 /// The links, the top layer.
 const LINK: &str = "link";
+/// Campaigns of headless runs: on top beside the links, above the simulation.
+const BATCH: &str = "batch";
 
 /// The sentence every opening module doc carries.
 const MAY_USE: &str = "May use:";
@@ -334,13 +337,13 @@ fn fail_with(failures: Vec<String>, what: &str) {
 fn every_module_belongs_to_a_layer() {
     let mut failures = Vec::new();
     for m in top_level_modules() {
-        if !PHYSICS.contains(&m.as_str()) && m != SIM && m != LINK {
+        if !PHYSICS.contains(&m.as_str()) && ![SIM, LINK, BATCH].contains(&m.as_str()) {
             failures.push(format!("src/lib.rs declares `{m}`, which is in no layer"));
         }
     }
     for s in sources() {
         let top = s.top();
-        if !PHYSICS.contains(&top) && ![SIM, LINK, "lib", "main"].contains(&top) {
+        if !PHYSICS.contains(&top) && ![SIM, LINK, BATCH, "lib", "main"].contains(&top) {
             failures.push(format!("src/{} belongs to no layer", s.rel));
         }
     }
@@ -401,7 +404,7 @@ fn no_physics_module_reaches_up_to_sim_or_link() {
     let mut failures = Vec::new();
     for s in sources().iter().filter(|s| PHYSICS.contains(&s.top())) {
         for m in modules_used(s, true) {
-            if m == SIM || m == LINK {
+            if m == SIM || m == LINK || m == BATCH {
                 failures.push(format!("src/{}: physics uses `crate::{m}`", s.rel));
             }
         }
@@ -410,17 +413,34 @@ fn no_physics_module_reaches_up_to_sim_or_link() {
 }
 
 #[test]
-fn no_simulation_module_reaches_up_to_link() {
+fn no_simulation_module_reaches_up_to_link_or_batch() {
     let mut failures = Vec::new();
     for s in sources().iter().filter(|s| s.top() == SIM) {
-        if modules_used(s, true).contains(LINK) {
-            failures.push(format!(
-                "src/{}: the simulation uses `crate::{LINK}`",
-                s.rel
-            ));
+        for top in [LINK, BATCH] {
+            if modules_used(s, true).contains(top) {
+                failures.push(format!("src/{}: the simulation uses `crate::{top}`", s.rel));
+            }
         }
     }
-    fail_with(failures, "simulation modules that use the links");
+    fail_with(
+        failures,
+        "simulation modules that use the layers above them",
+    );
+}
+
+#[test]
+fn campaigns_and_links_stay_apart() {
+    let mut failures = Vec::new();
+    for s in sources() {
+        let used = modules_used(&s, true);
+        if s.top() == BATCH && used.contains(LINK) {
+            failures.push(format!("src/{}: a campaign uses `crate::{LINK}`", s.rel));
+        }
+        if s.top() == LINK && used.contains(BATCH) {
+            failures.push(format!("src/{}: a link uses `crate::{BATCH}`", s.rel));
+        }
+    }
+    fail_with(failures, "campaigns and links that reach into each other");
 }
 
 /// The reader above must see the forms it is there for, or the layer tests prove nothing.

@@ -1,7 +1,8 @@
 //! The campaign file: a scenario, how many runs, the campaign seed, the dispersions and the
 //! metrics; and the scenario of run i, a pure function of (campaign seed, i).
 //!
-//! May use: `sim` (scenarios), `airframe`, `config`; nothing of `link`.
+//! May use: [`crate::sim`] (scenarios), [`crate::airframe`], [`crate::config`] and the rest
+//! of [`crate::batch`]; nothing of [`crate::link`].
 //!
 //! Run i's draws come from ChaCha8 seeded with the campaign seed, on stream i, dispersion k
 //! reading from word `k * 2^20` of that stream: a run's values do not depend on which other

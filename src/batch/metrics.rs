@@ -3,7 +3,8 @@
 //! crosses a threshold, over the scenario's output rows (its `output_rate_hz`, every step
 //! without it). A metric never reached (an event that did not happen) is empty.
 //!
-//! May use: `sim` (the CSV columns and the world), `airframe`.
+//! May use: [`crate::sim`] (the CSV columns and the world) and [`crate::airframe`]; nothing
+//! of [`crate::link`].
 //!
 //! ```toml
 //! [[metric]]

@@ -2,8 +2,9 @@
 //! shardable across machines (`sixdof batch CAMPAIGN.toml --out DIR`). The file format,
 //! the run table and the cluster recipes are in docs/campaigns.md.
 //!
-//! May use: `sim` (scenarios, flights, CSV columns), `airframe`, `config`; nothing of
-//! `link`. Above `sim`, beside `link`.
+//! May use: [`crate::sim`] (scenarios, flights, the CSV log) and the rest of
+//! [`crate::batch`]; nothing of [`crate::link`] (campaigns sit beside the links, above the
+//! simulation).
 //!
 //! - Run i's scenario is a pure function of (campaign seed, i) ([`campaign`]); its flight is
 //!   deterministic (`sim`), so a run re-flown alone (`--only I`) gives its row again, bit

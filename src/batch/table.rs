@@ -3,7 +3,7 @@
 //! row by row while the campaign flies (`runs.partial.csv`) so an interrupted batch
 //! resumes without redoing a finished run.
 //!
-//! May use: `batch::campaign` (the column types); the `csv` and `parquet` crates.
+//! May use: the rest of [`crate::batch`] (the column types); nothing of [`crate::link`].
 //!
 //! Cells are kept as the text the CSV holds: numbers in Rust's shortest round-trip form, so
 //! a row read back from the journal is the row that was written, bit for bit, and the

@@ -20,7 +20,7 @@
 //! Errors name the key as a scenario file would (`initial.lat_deg`, `params.SIM_WIND_TURB`),
 //! at line 0 of `<world builder>` (there is no file to point into).
 //!
-//! May use: [`crate::config`], [`crate::dynamics`] and the rest of [`crate::sim`] (the
+//! May use: [`crate::config`], [`crate::dynamics`], [`crate::variation`] and the rest of [`crate::sim`] (the
 //! scenario, the parameters, the world); nothing above the simulation.
 
 use super::params::ParamChangeConfig;

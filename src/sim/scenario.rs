@@ -3,7 +3,7 @@
 //!
 //! May use: [`crate::airframe`], [`crate::atmosphere`], [`crate::config`],
 //! [`crate::dynamics`], [`crate::earth`], [`crate::frames`], [`crate::ground`],
-//! [`crate::sensors`] and the rest of [`crate::sim`] (the parameters, the schedules, the
+//! [`crate::sensors`], [`crate::variation`] and the rest of [`crate::sim`] (the parameters, the schedules, the
 //! world); nothing above the simulation.
 
 use super::params::{self, Param, ParamChangeConfig, ParamSchedule, Source};
