@@ -21,6 +21,9 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
 
+/// Runs tried at load: the campaign is refused when none of them builds.
+const PROBE_RUNS: u64 = 8;
+
 /// Words of a run's stream reserved for each dispersion (a draw takes 2 to a few dozen).
 const WORDS_PER_DISPERSION: u128 = 1 << 20;
 
@@ -235,20 +238,24 @@ impl Campaign {
             d.check_target(&campaign.scenario)
                 .map_err(|m| here(&format!("disperse[{k}].key"), m))?;
         }
-        // run 0 must build: a wrong key or type shows here, at its [[disperse]]
-        let run0 = campaign
-            .scenario_config(0)
-            .map_err(|(k, m)| campaign.at_dispersion(k, m))?;
-        let run0 = Scenario::with_airframe(
-            run0,
-            campaign.airframe.as_ref().unwrap_or(&nominal.vehicle),
-            &campaign.scenario_file,
-            &|e| campaign.locate_in_scenario(e),
-        )
-        .map_err(|e| match campaign.dispersion_of(&e.key) {
-            Some(k) => campaign.at_dispersion(k, format!("{}: {}", e.key, e.message)),
-            None => e,
-        })?;
+        // A wrong key or type fails every run, a draw out of its range some: refused when
+        // none of the first runs builds, with run 0's error at its [[disperse]].
+        let mut first_error = None;
+        let mut built = None;
+        for i in 0..campaign.runs.min(PROBE_RUNS) {
+            match campaign.build_located(i) {
+                Ok(s) => {
+                    built = Some(s);
+                    break;
+                }
+                Err(e) => {
+                    first_error.get_or_insert(e);
+                }
+            }
+        }
+        let Some(run0) = built else {
+            return Err(first_error.expect("at least one run was tried"));
+        };
         for (k, m) in campaign.metrics.iter().enumerate() {
             m.check(&run0.vehicle)
                 .map_err(|msg| here(&format!("metric[{k}].{}", m.column_key()), msg))?;
@@ -260,6 +267,22 @@ impl Campaign {
             }
         }
         Ok(campaign)
+    }
+
+    /// Run `i`'s scenario, an error located at the dispersion it comes from (or in the
+    /// scenario, when no dispersion is at fault).
+    fn build_located(&self, i: u64) -> Result<Scenario, ConfigError> {
+        let cfg = self
+            .scenario_config(i)
+            .map_err(|(k, m)| self.at_dispersion(k, m))?;
+        let locate = |e: &ValidationError| match self.dispersion_of(&e.key_path) {
+            Some(k) => self.at_dispersion(k, format!("{}: {}", e.key_path, e.message)),
+            None => self.locate_in_scenario(e),
+        };
+        match &self.airframe {
+            Some(a) => Scenario::with_airframe(cfg, a, &self.scenario_file, &locate),
+            None => Scenario::from_config(cfg, &self.scenario_file, &self.scenario_dir, &locate),
+        }
     }
 
     /// The dispersed values of run `i`, in the order of the dispersions (pure in
