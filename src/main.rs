@@ -70,6 +70,9 @@ enum Command {
         /// Print run RUN's scenario (what `sixdof fly` flies as the campaign does) and exit.
         #[arg(long, value_name = "RUN")]
         print_scenario: Option<u64>,
+        /// Merge the tables of these shard directories into OUT instead of flying.
+        #[arg(long, value_name = "DIR", num_args = 1..)]
+        merge: Vec<PathBuf>,
     },
     /// Validate an airframe file (or built-in name) and print its derived figures.
     Check {
@@ -234,8 +237,10 @@ fn main() -> ExitCode {
             resume,
             logs,
             print_scenario,
+            merge,
         }) => match print_scenario {
             Some(i) => print_run_scenario(&campaign, i),
+            None if !merge.is_empty() => merge_shards(&campaign, &merge, out, runs),
             None => batch(
                 &campaign,
                 out,
@@ -394,6 +399,47 @@ fn print_run_scenario(path: &std::path::Path, i: u64) -> ExitCode {
         Err(e) => {
             eprintln!("error: run {i}: {e}");
             ExitCode::from(2)
+        }
+    }
+}
+
+fn merge_shards(
+    path: &std::path::Path,
+    shards: &[PathBuf],
+    out: Option<PathBuf>,
+    runs: Option<u64>,
+) -> ExitCode {
+    let Some(out) = out else {
+        eprintln!("error: --merge needs --out DIR (where the merged table goes)");
+        return ExitCode::from(2);
+    };
+    let c = match load_campaign(path) {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
+    match sixdof::batch::merge(&c, shards, &out, runs) {
+        Ok(missing) if missing.is_empty() => {
+            eprintln!(
+                "merged {} shards into {}/runs.csv and runs.parquet",
+                shards.len(),
+                out.display()
+            );
+            ExitCode::SUCCESS
+        }
+        Ok(missing) => {
+            let first: Vec<String> = missing.iter().take(10).map(u64::to_string).collect();
+            eprintln!(
+                "error: merged {} shards into {}, but {} runs are in none of them (first: {})",
+                shards.len(),
+                out.display(),
+                missing.len(),
+                first.join(", ")
+            );
+            ExitCode::from(1)
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
         }
     }
 }

@@ -17,13 +17,12 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn batch(args: &[&str]) -> Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_sixdof"))
+    Command::new(env!("CARGO_BIN_EXE_sixdof"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .arg("batch")
         .args(args)
         .output()
-        .expect("run sixdof batch");
-    out
+        .expect("run sixdof batch")
 }
 
 fn ok(args: &[&str]) -> String {
@@ -303,4 +302,46 @@ fn a_runs_scenario_prints_and_flies() {
         s.vehicle.mass.mass_kg,
         c.scenario(3).unwrap().vehicle.mass.mass_kg
     );
+}
+
+/// The Slurm example (campaigns/slurm/cessna172_gust.sbatch) run as Slurm would, one array
+/// task after another (SLURM_ARRAY_TASK_ID = 0, 1, 2 of 3), then its merge: the merged
+/// table is the unsharded campaign's, and a missing shard is said, not hidden.
+#[test]
+fn the_slurm_array_example_merges_to_the_campaign() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (whole, array) = (scratch("slurm-whole"), scratch("slurm-array"));
+    ok(&[GUST, "--runs", "9", "--out", s(&whole)]);
+    let task = |args: &[&str], id: Option<u32>| {
+        let mut cmd = Command::new("bash");
+        cmd.current_dir(root)
+            .arg(root.join("campaigns/slurm/cessna172_gust.sbatch"))
+            .args(args)
+            .env("SIXDOF", env!("CARGO_BIN_EXE_sixdof"))
+            .env("OUT", &array)
+            .env("SHARDS", "3")
+            .env("RUNS", "9");
+        if let Some(i) = id {
+            cmd.env("SLURM_ARRAY_TASK_ID", i.to_string());
+        }
+        cmd.output().expect("bash")
+    };
+    for i in [0, 2] {
+        assert!(task(&[], Some(i)).status.success(), "array task {i}");
+    }
+    let early = task(&["merge"], None);
+    assert_eq!(early.status.code(), Some(1), "a shard is missing");
+    assert!(
+        String::from_utf8_lossy(&early.stderr).contains("not a shard of this campaign"),
+        "{}",
+        String::from_utf8_lossy(&early.stderr)
+    );
+    assert!(task(&[], Some(1)).status.success(), "array task 1");
+    let merged = task(&["merge"], None);
+    assert!(
+        merged.status.success(),
+        "{}",
+        String::from_utf8_lossy(&merged.stderr)
+    );
+    assert_eq!(lines(&array.join("all")), lines(&whole));
 }

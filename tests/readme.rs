@@ -1,6 +1,6 @@
 //! The README's command examples, run as a user would type them: every `sixdof ...` line of
 //! its "Other things it does" block, in a scratch directory that sees the repository's
-//! `airframes/`, `tests/` and `tools/` (the paths the examples name) and holds the README's example
+//! `airframes/`, `campaigns/`, `tests/` and `tools/` (the paths the examples name) and holds the README's example
 //! files (a ```toml block opening `# NAME.toml:`), with optional `[...]` parts left out and
 //! then all put in. Headless commands must exit 0; `sixdof run` lines must still be
 //! serving after a second (no start-up error) and are then stopped.
@@ -89,15 +89,15 @@ fn readme_files() -> Vec<(String, String)> {
         .collect()
 }
 
-/// A scratch directory that sees the repository's `airframes/`, `tests/` and `tools/` and holds the
-/// README's example files.
+/// A scratch directory that sees the repository's `airframes/`, `campaigns/`, `tests/` and
+/// `tools/` and holds the README's example files.
 fn scratch() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("sixdof-readme-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     for (name, body) in readme_files() {
         std::fs::write(dir.join(name), body).unwrap();
     }
-    for sub in ["airframes", "tests", "tools"] {
+    for sub in ["airframes", "campaigns", "tests", "tools"] {
         let link = dir.join(sub);
         if !link.exists() {
             std::os::unix::fs::symlink(repo().join(sub), &link).unwrap();

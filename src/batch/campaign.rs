@@ -510,7 +510,7 @@ fn parse_path(key: &str) -> Result<Vec<Step>, String> {
 
 impl Dispersion {
     fn draw(&self, rng: &mut ChaCha8Rng, i: u64) -> Value {
-        let drawn = match &self.draw {
+        match &self.draw {
             Draw::Uniform(lo, hi) => Value::Float(lo + (hi - lo) * rng.random::<f64>()),
             Draw::Normal(n, clip) => {
                 let x = n.sample(rng);
@@ -523,8 +523,7 @@ impl Dispersion {
             Draw::List(l) => l[rng.random_range(0..l.len())].clone(),
             Draw::Sweep(l) => l[(i % l.len() as u64) as usize].clone(),
             Draw::Seed => Value::Integer((rng.random::<u64>() >> 1) as i64),
-        };
-        drawn
+        }
     }
 
     /// The last key of the path (what a type error names).

@@ -325,6 +325,47 @@ pub fn run(c: &Campaign, o: &BatchOptions) -> io::Result<BatchSummary> {
     })
 }
 
+/// Merge the tables of shards (each directory's `runs.csv`, flown from this campaign) into
+/// `out`: rows in run order, as CSV and Parquet. A run found twice with different rows, or a
+/// shard of another campaign, is an error; runs of `0 .. runs` that no shard holds are
+/// returned (the table is written without them).
+pub fn merge(
+    c: &Campaign,
+    shards: &[PathBuf],
+    out: &Path,
+    runs: Option<u64>,
+) -> io::Result<Vec<u64>> {
+    let cols = columns(c);
+    let mut all: BTreeMap<u64, Vec<String>> = BTreeMap::new();
+    for dir in shards {
+        let copy = dir.join("campaign.toml");
+        if std::fs::read_to_string(&copy).map_or(true, |t| t != c.text) {
+            return Err(io::Error::other(format!(
+                "{}: not a shard of this campaign (its campaign.toml is missing or differs)",
+                dir.display()
+            )));
+        }
+        for (run, cells) in table::read_csv(&dir.join("runs.csv"), &cols)? {
+            if let Some(prev) = all.insert(run, cells.clone())
+                && prev != cells
+            {
+                return Err(io::Error::other(format!(
+                    "run {run} is in two shards with different rows ({})",
+                    dir.display()
+                )));
+            }
+        }
+    }
+    std::fs::create_dir_all(out)?;
+    std::fs::write(out.join("campaign.toml"), &c.text)?;
+    let rows: Vec<Row> = all.into_iter().collect();
+    table::write_csv(&out.join("runs.csv"), &cols, &rows)?;
+    table::write_parquet(&out.join("runs.parquet"), &cols, &rows)?;
+    let n = runs.unwrap_or(c.runs).min(c.runs);
+    let have: std::collections::BTreeSet<u64> = rows.iter().map(|r| r.0).collect();
+    Ok((0..n).filter(|i| !have.contains(i)).collect())
+}
+
 fn progress_bar(on: bool, n: u64) -> Option<indicatif::ProgressBar> {
     use std::io::IsTerminal;
     (on && std::io::stderr().is_terminal()).then(|| {

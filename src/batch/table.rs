@@ -131,6 +131,39 @@ impl Journal {
     }
 }
 
+/// Read a finished table (`runs.csv` of a shard) with these columns.
+pub fn read_csv(path: &Path, columns: &[Column]) -> io::Result<Vec<Row>> {
+    let names = header(columns);
+    let mut reader = csv::Reader::from_path(path).map_err(other)?;
+    let found: Vec<String> = reader
+        .headers()
+        .map_err(other)?
+        .iter()
+        .map(String::from)
+        .collect();
+    if found != names {
+        return Err(other(format!(
+            "{} holds another campaign's runs (its columns differ)",
+            path.display()
+        )));
+    }
+    let mut rows = Vec::new();
+    for (n, record) in reader.records().enumerate() {
+        let record =
+            record.map_err(|e| other(format!("{}: row {}: {e}", path.display(), n + 1)))?;
+        let run = record[0].parse::<u64>().map_err(|_| {
+            other(format!(
+                "{}: row {}: run `{}`",
+                path.display(),
+                n + 1,
+                &record[0]
+            ))
+        })?;
+        rows.push((run, record.iter().skip(1).map(String::from).collect()));
+    }
+    Ok(rows)
+}
+
 /// Write the table as CSV, rows in the order given.
 pub fn write_csv(path: &Path, columns: &[Column], rows: &[Row]) -> io::Result<()> {
     let mut w = csv::Writer::from_path(path).map_err(other)?;
