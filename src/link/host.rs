@@ -28,6 +28,7 @@ use super::params::{self, ParamCounters};
 use super::plant::{ControlCounters, DEFAULT_LOCKSTEP_TIMEOUT, Plant, Speed, pace};
 use super::protocol::{Datagrams, Protocol};
 use super::px4::Px4Stats;
+use super::registry::AutopilotStats;
 use crate::sim::World;
 use mavlink::dialects::common::MavMessage;
 use std::io;
@@ -102,30 +103,14 @@ impl Outbox {
     }
 }
 
-/// A protocol's own statistics.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum AutopilotStats {
-    Px4(Px4Stats),
-    ArduPilot(ArduPilotStats),
+/// A protocol the host can run: a [`Protocol`] whose statistics it gathers into
+/// [`AutopilotStats`] (each protocol's module says how, beside its [`Registered`] facts).
+///
+/// [`Registered`]: super::registry::Registered
+pub trait Hosted: Protocol {
+    /// The protocol's statistics as the host gathers them.
+    fn gathered(stats: Self::Stats) -> AutopilotStats;
 }
-
-impl From<Px4Stats> for AutopilotStats {
-    fn from(s: Px4Stats) -> Self {
-        AutopilotStats::Px4(s)
-    }
-}
-
-impl From<ArduPilotStats> for AutopilotStats {
-    fn from(s: ArduPilotStats) -> Self {
-        AutopilotStats::ArduPilot(s)
-    }
-}
-
-/// A protocol the host can run: one whose statistics are among [`AutopilotStats`]. Every
-/// [`Protocol`] with such statistics is one.
-pub trait Hosted: Protocol<Stats: Into<AutopilotStats>> {}
-
-impl<P: Protocol<Stats: Into<AutopilotStats>>> Hosted for P {}
 
 /// A snapshot of everything the host counted, over all sessions.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -163,7 +148,7 @@ impl LinkStats {
     /// The PX4 link's figures (all zero on another link).
     pub fn px4(&self) -> Px4Stats {
         match self.autopilot {
-            AutopilotStats::Px4(s) => s,
+            AutopilotStats::Px4Tcp(s) | AutopilotStats::Px4Udp(s) => s,
             _ => Px4Stats::default(),
         }
     }
@@ -171,7 +156,7 @@ impl LinkStats {
     /// The ArduPilot link's figures (all zero on another link).
     pub fn ardupilot(&self) -> ArduPilotStats {
         match self.autopilot {
-            AutopilotStats::ArduPilot(s) => s,
+            AutopilotStats::ArduPilotJson(s) => s,
             _ => ArduPilotStats::default(),
         }
     }
@@ -423,7 +408,7 @@ impl<P: Hosted> Host<P> {
             params: self.gcs.as_ref().map(|g| g.params).unwrap_or_default(),
             gcs_codec: self.gcs.as_ref().map(|g| g.codec).unwrap_or_default(),
             free_run_steps: self.free_run_steps,
-            autopilot: self.protocol.stats().into(),
+            autopilot: P::gathered(self.protocol.stats()),
         }
     }
 

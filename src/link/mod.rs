@@ -105,11 +105,12 @@
 //! | [`codec`] | MAVLink frames in and out: framing, CRC, decoding, counting bad input |
 //! | [`gcs`] | the ground-station view and the manual (MANUAL_CONTROL) mapping, pure |
 //! | [`params`] | the MAVLink parameter protocol for the simulation parameters, pure |
+//! | [`registry`] | the list of protocols: `--link` names, statistics and start-up generated from it |
 //! | [`transport`] | the tokio sockets, thin: bytes in and out |
 //!
-//! A new autopilot protocol is one module implementing [`Protocol`], its [`LinkKind`] and
-//! port (and, if none of the three fits, its socket kind) in [`transport`], its variant of
-//! [`AutopilotStats`], and its line in [`spawn`]'s start-up.
+//! A new autopilot protocol is one module implementing [`Protocol`], [`Hosted`] and
+//! [`Registered`] (its `--link` name, socket, and the world it drives), and its line in the
+//! list of [`registry`], which makes its [`LinkKind`], its [`AutopilotStats`] and its start-up.
 //!
 //! Library use: [`spawn`] starts a plant on its own thread (tests, tools), [`run`] runs one
 //! in the calling thread until Ctrl-C (the CLI); both take the same path (bind, host,
@@ -123,14 +124,16 @@ pub mod params;
 pub mod plant;
 pub mod protocol;
 pub mod px4;
+pub mod registry;
 pub mod transport;
 
 pub use ardupilot::{ArduPilotLink, ArduPilotStats};
-pub use host::{AutopilotStats, Host, HostConfig, Hosted, LinkStats};
+pub use host::{Host, HostConfig, Hosted, LinkStats};
 pub use plant::{ControlCounters, Plant, Speed};
 pub use protocol::Protocol;
 pub use px4::{Phase, Px4Stats};
-pub use transport::{Endpoints, LinkKind};
+pub use registry::{AutopilotStats, LinkKind, Registered, SocketKind};
+pub use transport::Endpoints;
 
 use crate::config::{self, ConfigError, ValidationError};
 use crate::sim::scenario::{EnvironmentConfig, InitialCondition};
@@ -435,21 +438,9 @@ impl Drop for PlantHandle {
     }
 }
 
-/// The run options the ArduPilot link cannot honour: `--speed` is ignored (ArduPilot paces
-/// the lockstep), and so is `--lockstep-timeout-ms` (ArduPilot's lockstep never steps
-/// without a frame).
-fn check_ardupilot_options(cfg: &RunConfig) {
-    if cfg.speed != Speed::default() {
-        tracing::info!(
-            speed = %cfg.speed,
-            "--speed is ignored with ardupilot-json: ArduPilot paces the lockstep (SIM_SPEEDUP)"
-        );
-    }
-}
-
 /// What to do with a host once its sockets are bound: run it on a thread of its own
 /// ([`spawn`]) or in the calling thread ([`run`]).
-trait Launch {
+pub(crate) trait Launch {
     type Output;
     fn launch<P: Hosted + Send + 'static>(
         self,
@@ -459,21 +450,13 @@ trait Launch {
     ) -> Result<Self::Output, RunError>;
 }
 
-/// The one start-up path of every link: the protocol and its world for `cfg.link`, the
-/// sockets, the host; then `how`.
+/// The one start-up path of every link: the protocol and its world for `cfg.link`
+/// ([`registry`]), the sockets, the host; then `how`.
 fn start<L: Launch>(cfg: &RunConfig, how: L) -> Result<L::Output, RunError> {
-    match cfg.link {
-        LinkKind::Px4Tcp => start_with(cfg, px4::Px4Tcp::new(), world_for(cfg)?, how),
-        LinkKind::Px4Udp => start_with(cfg, px4::Px4Udp::new(), world_for(cfg)?, how),
-        LinkKind::ArduPilotJson => {
-            check_ardupilot_options(cfg);
-            let (protocol, world) = ArduPilotLink::new(cfg)?;
-            start_with(cfg, protocol, world, how)
-        }
-    }
+    registry::start(cfg, how)
 }
 
-fn start_with<P: Hosted + Send + 'static, L: Launch>(
+pub(crate) fn start_with<P: Hosted + Send + 'static, L: Launch>(
     cfg: &RunConfig,
     protocol: P,
     world: World,

@@ -19,12 +19,13 @@
 //! address, messages accepted from any sender.
 //!
 //! One current-thread tokio runtime runs it all; the physics step happens inline, between
-//! socket events (it takes microseconds). A new protocol adds its [`LinkKind`], its port
-//! and, if none of the three fits, its socket kind here.
+//! socket events (it takes microseconds). A protocol names its socket kind and port in its
+//! [`super::registry::Registered`] facts; a new kind of socket would be added here.
 //!
 //! May use: the rest of [`crate::link`] (the host).
 
 use super::host::{Host, Hosted, LinkStats, Outbox};
+use super::registry::{LinkKind, SocketKind};
 use std::io;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::sync::{Arc, Mutex};
@@ -47,43 +48,6 @@ pub const ARDUPILOT_INSTANCE_STRIDE: u16 = 10;
 const RECV_BATCH: usize = 64;
 /// How often the shared statistics are refreshed (a lock and a copy of ~400 bytes).
 const STATS_PERIOD: Duration = Duration::from_millis(1);
-
-/// Which autopilot transport.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum LinkKind {
-    /// PX4's default: the plant is the TCP server on 4560 + instance.
-    #[default]
-    Px4Tcp,
-    /// PX4 binds UDP 14560 + instance; the plant sends to it.
-    Px4Udp,
-    /// ArduPilot's JSON back end: the plant binds UDP 9002 + 10 x instance and answers
-    /// every servo packet to its source.
-    ArduPilotJson,
-}
-
-impl std::str::FromStr for LinkKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "px4-tcp" => Ok(LinkKind::Px4Tcp),
-            "px4-udp" => Ok(LinkKind::Px4Udp),
-            "ardupilot-json" => Ok(LinkKind::ArduPilotJson),
-            _ => Err(format!(
-                "expected px4-tcp, px4-udp or ardupilot-json, got `{s}`"
-            )),
-        }
-    }
-}
-
-impl std::fmt::Display for LinkKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            LinkKind::Px4Tcp => "px4-tcp",
-            LinkKind::Px4Udp => "px4-udp",
-            LinkKind::ArduPilotJson => "ardupilot-json",
-        })
-    }
-}
 
 /// The addresses a running plant uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -123,22 +87,14 @@ pub fn bind(
     instance: u16,
     gcs: Option<SocketAddr>,
 ) -> io::Result<BoundSockets> {
-    let port_of = |base: u16| {
-        base.checked_add(instance).ok_or_else(|| {
-            io::Error::new(
-                io::ErrorKind::InvalidInput,
-                format!("instance {instance} puts the port beyond 65535"),
-            )
-        })
-    };
-    let (autopilot, px4_local, px4_remote) = match kind {
-        LinkKind::Px4Tcp => {
-            let l = std::net::TcpListener::bind((bind_ip, port_of(PX4_TCP_PORT_BASE)?))?;
+    let (autopilot, px4_local, px4_remote) = match kind.socket() {
+        SocketKind::TcpServer { base, stride } => {
+            let l = std::net::TcpListener::bind((bind_ip, port(kind, base, stride, instance)?))?;
             l.set_nonblocking(true)?;
             let local = l.local_addr()?;
             (AutopilotSocket::TcpServer(l), local, None)
         }
-        LinkKind::Px4Udp => {
+        SocketKind::UdpPeer { base, stride } => {
             let s = std::net::UdpSocket::bind((bind_ip, 0))?;
             s.set_nonblocking(true)?;
             let host = if bind_ip.is_unspecified() {
@@ -146,7 +102,7 @@ pub fn bind(
             } else {
                 bind_ip
             };
-            let target = SocketAddr::new(host, port_of(PX4_UDP_PORT_BASE)?);
+            let target = SocketAddr::new(host, port(kind, base, stride, instance)?);
             let local = s.local_addr()?;
             (
                 AutopilotSocket::UdpPeer { socket: s, target },
@@ -154,8 +110,8 @@ pub fn bind(
                 Some(target),
             )
         }
-        LinkKind::ArduPilotJson => {
-            let s = std::net::UdpSocket::bind((bind_ip, ardupilot_port(instance)?))?;
+        SocketKind::UdpServer { base, stride } => {
+            let s = std::net::UdpSocket::bind((bind_ip, port(kind, base, stride, instance)?))?;
             s.set_nonblocking(true)?;
             let local = s.local_addr()?;
             (AutopilotSocket::UdpServer(s), local, None)
@@ -190,17 +146,31 @@ pub fn bind(
     })
 }
 
-/// ArduPilot's JSON port for `instance`: 9002 + 10 x instance.
-pub fn ardupilot_port(instance: u16) -> io::Result<u16> {
+/// The port of `kind` for `instance`: `base + stride x instance`, or an error naming it
+/// when that is beyond 65535.
+fn port(kind: LinkKind, base: u16, stride: u16, instance: u16) -> io::Result<u16> {
     instance
-        .checked_mul(ARDUPILOT_INSTANCE_STRIDE)
-        .and_then(|o| ARDUPILOT_JSON_PORT_BASE.checked_add(o))
+        .checked_mul(stride)
+        .and_then(|o| base.checked_add(o))
         .ok_or_else(|| {
             io::Error::new(
                 io::ErrorKind::InvalidInput,
-                format!("instance {instance} puts the ArduPilot port 9002 + 10 x {instance} beyond 65535"),
+                format!(
+                    "instance {instance} puts the {kind} port {base} + {stride} x {instance} \
+                     beyond 65535"
+                ),
             )
         })
+}
+
+/// ArduPilot's JSON port for `instance`: 9002 + 10 x instance.
+pub fn ardupilot_port(instance: u16) -> io::Result<u16> {
+    port(
+        LinkKind::ArduPilotJson,
+        ARDUPILOT_JSON_PORT_BASE,
+        ARDUPILOT_INSTANCE_STRIDE,
+        instance,
+    )
 }
 
 async fn read_some(

@@ -14,8 +14,11 @@ use super::servo_map::ServoMap;
 use super::{DEFAULT_RATE_HZ, MIN_RATE_HZ, RATE_TOLERANCE_HZ, TABLE};
 use crate::config::ConfigError;
 use crate::link::gcs::LinkHealth;
+use crate::link::host::Hosted;
 use crate::link::plant::Plant;
 use crate::link::protocol::{Datagrams, Protocol, Status};
+use crate::link::registry::{AutopilotStats, Registered, SocketKind};
+use crate::link::transport::{ARDUPILOT_INSTANCE_STRIDE, ARDUPILOT_JSON_PORT_BASE};
 use crate::link::{RunConfig, RunError};
 use crate::sensors::Blockage;
 use crate::sim::{CHANNELS, ChannelCommands, Param, World};
@@ -342,6 +345,37 @@ impl ArduPilotLink {
             last_frame_count: self.tracker.last(),
             peer: self.peer,
         }
+    }
+}
+
+impl Hosted for ArduPilotLink {
+    fn gathered(stats: ArduPilotStats) -> AutopilotStats {
+        AutopilotStats::ArduPilotJson(stats)
+    }
+}
+
+impl Registered for ArduPilotLink {
+    const NAME: &'static str = "ardupilot-json";
+    const SOCKET: SocketKind = SocketKind::UdpServer {
+        base: ARDUPILOT_JSON_PORT_BASE,
+        stride: ARDUPILOT_INSTANCE_STRIDE,
+    };
+
+    fn for_run(cfg: &RunConfig) -> Result<(Self, World), RunError> {
+        check_options(cfg);
+        ArduPilotLink::new(cfg)
+    }
+}
+
+/// The run options the ArduPilot link cannot honour: `--speed` is ignored (ArduPilot paces
+/// the lockstep), and so is `--lockstep-timeout-ms` (ArduPilot's lockstep never steps
+/// without a frame).
+fn check_options(cfg: &RunConfig) {
+    if cfg.speed != crate::link::Speed::default() {
+        tracing::info!(
+            speed = %cfg.speed,
+            "--speed is ignored with ardupilot-json: ArduPilot paces the lockstep (SIM_SPEEDUP)"
+        );
     }
 }
 

@@ -12,13 +12,19 @@
 //! Every message of a step is encoded (MAVLink 2, system 1, component 200) into its own
 //! datagram of the host's outbox; a stream sends them in one write.
 //!
-//! May use: its session ([`super`]) and the link's codec, plant and protocol trait.
+//! May use: its session ([`super`]), the rest of [`crate::link`] (the codec, the plant, the
+//! protocol trait, the registry) and [`crate::sim`] (the world it drives).
 
 use super::{Phase, Px4Counters, Px4Session};
 use crate::link::codec::{self, CodecCounters, Encoder, StreamDecoder};
 use crate::link::gcs::LinkHealth;
+use crate::link::host::Hosted;
 use crate::link::plant::Plant;
 use crate::link::protocol::{Datagrams, Protocol, Status};
+use crate::link::registry::{AutopilotStats, Registered, SocketKind};
+use crate::link::transport::{PX4_TCP_PORT_BASE, PX4_UDP_PORT_BASE};
+use crate::link::{RunConfig, RunError, world_for};
+use crate::sim::World;
 use mavlink::MavHeader;
 use mavlink::dialects::common::MavMessage;
 use std::net::SocketAddr;
@@ -244,6 +250,24 @@ impl Px4Tcp {
     }
 }
 
+impl Hosted for Px4Tcp {
+    fn gathered(stats: Px4Stats) -> AutopilotStats {
+        AutopilotStats::Px4Tcp(stats)
+    }
+}
+
+impl Registered for Px4Tcp {
+    const NAME: &'static str = "px4-tcp";
+    const SOCKET: SocketKind = SocketKind::TcpServer {
+        base: PX4_TCP_PORT_BASE,
+        stride: 1,
+    };
+
+    fn for_run(cfg: &RunConfig) -> Result<(Self, World), RunError> {
+        Ok((Px4Tcp::new(), world_for(cfg)?))
+    }
+}
+
 impl Protocol for Px4Tcp {
     fn connected(&mut self, now: Duration, plant: &mut Plant) {
         self.decoder.clear();
@@ -309,6 +333,24 @@ impl Px4Udp {
 
     fn codec(&self) -> CodecCounters {
         self.codec
+    }
+}
+
+impl Hosted for Px4Udp {
+    fn gathered(stats: Px4Stats) -> AutopilotStats {
+        AutopilotStats::Px4Udp(stats)
+    }
+}
+
+impl Registered for Px4Udp {
+    const NAME: &'static str = "px4-udp";
+    const SOCKET: SocketKind = SocketKind::UdpPeer {
+        base: PX4_UDP_PORT_BASE,
+        stride: 1,
+    };
+
+    fn for_run(cfg: &RunConfig) -> Result<(Self, World), RunError> {
+        Ok((Px4Udp::new(), world_for(cfg)?))
     }
 }
 
