@@ -200,6 +200,28 @@ fn every_run_is_a_row_whatever_its_outcome() {
     assert!(l[3].contains(",crashed,"), "{}", l[3]);
 }
 
+/// A run whose state stops being finite is a row `diverged`, with the time it happened.
+#[test]
+fn a_diverged_run_is_a_row() {
+    let dir = scratch("diverged");
+    let campaign = dir.join("c.toml");
+    std::fs::write(
+        &campaign,
+        "runs = 2\n[scenario]\nairframe = \"sphere\"\nduration_s = 1.0\n[scenario.initial]\n\
+         lat_deg = 0.0\nlon_deg = 0.0\nalt_m = 1000.0\nvelocity_body_mps = [0.0, 0.0, 0.0]\n\
+         [[disperse]]\nkey = \"initial.velocity_body_mps[0]\"\nsweep = [10.0, 1e200]\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let msg = ok(&[s(&campaign), "--out", s(&out)]);
+    assert!(msg.contains("1 completed, 1 diverged"), "{msg}");
+    let l = lines(&out);
+    assert_eq!(
+        l[2],
+        "1,1e200,diverged,0.004,the state stopped being finite at t = 0.004 s"
+    );
+}
+
 /// A campaign file's faults are refused before anything flies, with file:line: key.
 #[test]
 fn bad_campaign_files_name_file_line_and_key() {

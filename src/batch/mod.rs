@@ -24,7 +24,7 @@ pub use campaign::{Campaign, ValueKind};
 
 use crate::sim::Scenario;
 use crate::sim::fly::{FlightSummary, fly_world};
-use crate::sim::output::CsvLog;
+use crate::sim::output::{CsvLog, number_text};
 use metrics::Tracker;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -147,7 +147,7 @@ pub fn fly_run(c: &Campaign, i: u64, log_dir: Option<&Path>) -> (Row, f64) {
     let row = |outcome: Outcome, t: f64, msg: &str, metrics: Vec<String>| -> Row {
         let mut cells = values.clone();
         cells.push(outcome.as_str().into());
-        cells.push(t.to_string());
+        cells.push(number_text(t));
         cells.push(msg.into());
         cells.extend(metrics);
         (i, cells)
@@ -187,7 +187,7 @@ pub fn fly_run(c: &Campaign, i: u64, log_dir: Option<&Path>) -> (Row, f64) {
     let metrics = tracker
         .finish()
         .iter()
-        .map(|m| m.map(|v| v.to_string()).unwrap_or_default())
+        .map(|m| m.map(number_text).unwrap_or_default())
         .collect();
     let (outcome, msg) = match (&summary.crashed, summary.diverged_at_s) {
         (Some(c), _) => (Outcome::Crashed, c.message.clone()),
@@ -207,7 +207,7 @@ pub fn fly_run(c: &Campaign, i: u64, log_dir: Option<&Path>) -> (Row, f64) {
 /// A dispersed value as its table cell.
 fn cell_of(v: &toml::Value) -> String {
     match v {
-        toml::Value::Float(x) => x.to_string(),
+        toml::Value::Float(x) => number_text(*x),
         toml::Value::Integer(n) => n.to_string(),
         toml::Value::String(s) => s.clone(),
         toml::Value::Boolean(b) => b.to_string(),

@@ -187,6 +187,13 @@ pub fn effector_value(world: &World, j: usize) -> f64 {
     }
 }
 
+/// A number as the CSV writes it ([`write_number`]).
+pub fn number_text(v: f64) -> String {
+    let mut s = Vec::with_capacity(24);
+    let _ = write_number(&mut s, v);
+    String::from_utf8(s).unwrap_or_default()
+}
+
 /// Shortest round-trip decimal form; scientific notation for very small or large magnitudes
 /// so that a row stays readable (`6.6871e-19`, not 19 zeros).
 fn write_number<W: Write>(out: &mut W, v: f64) -> io::Result<()> {
