@@ -24,8 +24,10 @@ script
 4. scores ArduPilot's estimate against the plant's truth (the `--log` CSV),
 5. stops both and keeps ArduPilot's dataflash logs (logs/*.BIN) in --out.
 
-Prints one line per phase and "FLIGHT: PASS|FAIL" with the figures. Exit 0 pass, 1 fail,
-2 setup error, 4 pymavlink missing.
+Prints one line per phase and "FLIGHT: PASS|FAIL" with the figures. `--summary-json FILE`
+also writes them as one JSON object: `pass` and `figures` (hold errors, the plant's true
+height error over the hold, the dataflash scores of the estimate against the truth,
+real-time factor). Exit 0 pass, 1 fail, 2 setup error, 4 pymavlink missing.
 
 Example:
     tools/ardupilot_sitl_flight.py --ardupilot ~/ardupilot --vehicle copter --out /tmp/ap-copter
@@ -337,6 +339,8 @@ def main():
     ap.add_argument("--no-netns", action="store_true",
                     help="do not enter a private network namespace (ports must be free)")
     ap.add_argument("--out", default="ardupilot_flight_out")
+    ap.add_argument("--summary-json", metavar="FILE",
+                    help="also write the verdict and figures as JSON (tools/campaign.py reads it)")
     args = ap.parse_args()
     if not args.no_netns:
         in_private_netns(sys.argv[1:])
@@ -389,7 +393,19 @@ def main():
     figures = " ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}"
                        for k, v in res.items())
     log(f"FLIGHT: {'PASS' if ok else 'FAIL'} {figures}")
+    if args.summary_json:
+        write_summary(args.summary_json, ok, res)
     return 0 if ok else 1
+
+
+def write_summary(path, passed, res):
+    """The verdict and figures as one JSON object (NaN written as null)."""
+    import json
+
+    figures = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+               for k, v in res.items()}
+    with open(path, "w") as f:
+        json.dump({"pass": passed, "figures": figures}, f, indent=1, default=str)
 
 
 if __name__ == "__main__":

@@ -28,8 +28,11 @@ fault the quad flies no mission: the hold before the fault is scored (`--hold-al
 `--hold-pos-tol`), then the script watches PX4's modes and STATUSTEXTs for the rest of the
 hold window and reports what PX4 did (`fault_modes`, and whether the plant reported a crash).
 
-Prints one line per phase and "FLIGHT: PASS|FAIL" with the figures. Exit 0 pass, 1 fail,
-2 setup error (PX4 or sixdof missing, no MAVLink from PX4), 4 pymavlink missing.
+Prints one line per phase and "FLIGHT: PASS|FAIL" with the figures. `--summary-json FILE`
+also writes them as one JSON object: `pass`, `flight_ok`, `ulog_ok`, `figures` (the
+phases' figures: hold errors, real-time factor, ...) and `ulog` (tools/ulog_report.py's
+truth figures, failsafe activations and problems; null without a ULog). Exit 0 pass, 1
+fail, 2 setup error (PX4 or sixdof missing, no MAVLink from PX4), 4 pymavlink missing.
 
 Example:
     tools/px4_sitl_flight.py --px4-build ~/PX4-Autopilot/build/px4_sitl_default \
@@ -353,6 +356,8 @@ def main():
                          "still air; fewer fit in it in a wind)")
     ap.add_argument("--ready-timeout", type=float, default=120.0)
     ap.add_argument("--out", default="px4_flight_out")
+    ap.add_argument("--summary-json", metavar="FILE",
+                    help="also write the verdict and figures as JSON (tools/campaign.py reads it)")
     args = ap.parse_args()
     if args.fault and not args.plant_gcs_port:
         ap.error("--fault needs --plant-gcs-port")
@@ -386,6 +391,7 @@ def main():
         stop(plant, "sixdof", log)
     ulogs = sorted(glob.glob(os.path.join(rootfs, "log", "**", "*.ulg"), recursive=True))
     report_ok = False
+    rep = None
     if ulogs:
         dst = os.path.join(out, f"{args.vehicle}.ulg")
         shutil.copy(ulogs[-1], dst)
@@ -407,7 +413,33 @@ def main():
                        for k, v in res.items())
     log(f"FLIGHT: {'PASS' if ok and report_ok else 'FAIL'} (flight {'ok' if ok else 'failed'}, "
         f"ulog {'ok' if report_ok else 'failed'}) {figures}")
+    if args.summary_json:
+        write_summary(args.summary_json, ok and report_ok, ok, report_ok, res, rep)
     return 0 if ok and report_ok else 1
+
+
+def write_summary(path, passed, flight_ok, ulog_ok, res, rep):
+    """The verdict and figures as one JSON object (NaN written as null)."""
+    import json
+
+    def clean(v):
+        if isinstance(v, float) and not math.isfinite(v):
+            return None
+        if isinstance(v, dict):
+            return {str(k): clean(x) for k, x in v.items()}
+        if isinstance(v, (list, tuple)):
+            return [clean(x) for x in v]
+        return v
+
+    ulog = None
+    if rep is not None:
+        ulog = {**rep["truth"], "pass": rep["pass"], "problems": rep["problems"],
+                "failsafe_activations": rep.get("failsafe_activations"),
+                "warnings": len(rep["px4_warnings"])}
+    doc = {"pass": passed, "flight_ok": flight_ok, "ulog_ok": ulog_ok, "figures": res,
+           "ulog": ulog}
+    with open(path, "w") as f:
+        json.dump(clean(doc), f, indent=1, default=str)
 
 
 if __name__ == "__main__":

@@ -239,6 +239,19 @@ def analyse(path):
     ]
     rep["px4_warnings"] = msgs
 
+    # --- failsafes --------------------------------------------------------------------
+    # vehicle_status.failsafe: commander's failsafe state machine has taken an action (RTL,
+    # land, hold, ...). Counted as activations (rising edges) while armed; reported, not a
+    # problem by itself (a fault injected on purpose should trigger one).
+    vs = topic(ulog, "vehicle_status")
+    if vs is not None and "failsafe" in vs:
+        m = in_window(vs["timestamp"], win)
+        f = vs["failsafe"][m].astype(bool)
+        rises = int(np.count_nonzero(f[1:] & ~f[:-1]) + (1 if f.size and f[0] else 0))
+        rep["failsafe_activations"] = rises
+        if rises:
+            rep["failsafe_first_s"] = float(vs["timestamp"][m][np.argmax(f)] * 1e-6)
+
     # --- estimate vs truth ------------------------------------------------------------
     truth = {}
     va = topic(ulog, "vehicle_attitude")
@@ -321,6 +334,10 @@ def print_report(rep, out=sys.stdout):
           f"{t['horiz_err_max_m']:.3f} m (mean N {t['north_err_mean_m']:+.3f} E "
           f"{t['east_err_mean_m']:+.3f}); vertical mean {t['vert_err_mean_m']:+.3f} m "
           f"std {t['vert_err_std_m']:.3f} m")
+    if "failsafe_activations" in rep:
+        first = (f", first at {rep['failsafe_first_s']:.1f} s"
+                 if rep["failsafe_activations"] else "")
+        p(f"  failsafe activations while armed: {rep['failsafe_activations']}{first}")
     if rep["px4_warnings"]:
         p(f"  PX4 warnings/errors ({len(rep['px4_warnings'])}):")
         for ts, lvl, msg in rep["px4_warnings"][:40]:
