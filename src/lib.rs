@@ -15,9 +15,20 @@
 //! | [`sensors`] | IMU, barometer, magnetometer, airspeed, GPS from the true state |
 //! | [`airframe`] | the airframe file: schema, validation, the vehicle it builds |
 //! | [`output_map`] | the autopilots' output maps (ArduPilot's SERVOn -> channel), validated |
+//! | [`variation`] | a vehicle varied from its airframe file: mass, inertia, CG, aero scales |
 //! | [`config`] | TOML loading with errors that name file, line, column and key |
 //! | [`sim`] | the world (owner of time and the step), scenarios, CSV output |
+//! | [`batch`] | campaigns: many headless runs with dispersed values, on all cores, sharded |
 //! | [`link`] | the PX4 SITL (`simulator_mavlink`) and ground-station links over MAVLink: `sixdof run` |
+//!
+//! # Layers
+//!
+//! Physics (every module above but [`sim`], [`batch`] and [`link`]) uses none of those
+//! three; the simulation ([`sim`]) may use the physics but neither [`batch`] nor [`link`];
+//! [`link`] (autopilots) and [`batch`] (campaigns of headless runs) are on top, side by side. Each
+//! module's documentation says what it may use in a sentence that starts "May use:", and
+//! `tests/layering.rs` checks those sentences against the code and the layers. This root
+//! only declares the modules. May use: nothing.
 
 // `!(x > 0.0)` is how this crate rejects NaN together with out-of-range values; the lint's
 // suggested `partial_cmp` spelling would hide that intent.
@@ -27,6 +38,7 @@ pub mod actuators;
 pub mod aero;
 pub mod airframe;
 pub mod atmosphere;
+pub mod batch;
 pub mod channels;
 pub mod config;
 pub mod dynamics;
@@ -41,3 +53,4 @@ pub mod propulsion;
 pub mod sensors;
 pub mod sim;
 pub mod units;
+pub mod variation;

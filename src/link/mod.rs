@@ -1,6 +1,11 @@
 //! The autopilot and ground-station links: the plant that a real PX4 SITL or ArduPilot SITL
 //! connects to.
 //!
+//! May use: [`crate::sim`] and the physics modules ([`crate::airframe`],
+//! [`crate::channels`], [`crate::config`], [`crate::dynamics`], [`crate::frames`],
+//! [`crate::output_map`], [`crate::propulsion`], [`crate::sensors`], [`crate::units`]); it
+//! is the top layer.
+//!
 //! # `sixdof run`
 //!
 //! ```text
@@ -303,6 +308,7 @@ pub fn scenario_for(cfg: &RunConfig, dt_s: Option<f64>) -> Result<Scenario, Conf
                 environment: EnvironmentConfig::default(),
                 params: Default::default(),
                 param_changes: Vec::new(),
+                vehicle: Default::default(),
             }
         }
     };
@@ -318,6 +324,7 @@ pub fn scenario_for(cfg: &RunConfig, dt_s: Option<f64>) -> Result<Scenario, Conf
         .armed(false)
         .params(w.params)
         .param_changes(w.param_changes)
+        .vehicle(w.vehicle)
         .airframe_dir(Path::new("."))
         .scenario_located(file, &locate)
 }

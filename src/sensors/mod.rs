@@ -3,6 +3,9 @@
 //! HIL_SENSOR and HIL_GPS (body FRD, NED). The wire's units (hPa, deg C, gauss) and the
 //! HIL_SENSOR bit flags belong to the PX4 link (`crate::link::px4`), which converts at the edge.
 //!
+//! May use: [`crate::atmosphere`], [`crate::config`], [`crate::earth`], [`crate::frames`]
+//! and [`crate::units`]; nothing above physics.
+//!
 //! Each sensor is a pure function of the true state ([`TrueState`], what the world knows at
 //! the CG each step) and of its own noise state. [`Sensors::step`] is called once per physics
 //! step and returns [`SensorReadings`]: every sensor's latest value and whether it updated at
@@ -211,6 +214,22 @@ impl SensorsConfig {
     /// the IMU noise must survive PX4's quantisation ([`ImuConfig::check_px4_quantisation`]).
     pub fn check_px4_quantisation(&self, dt_s: f64) -> Result<(), ValidationError> {
         self.imu.check_px4_quantisation("sensors.imu", dt_s)
+    }
+
+    /// Move the origin the sensors' positions are measured from (the CG) by `d`, body FRD,
+    /// m: each sensor is then at `position - d`.
+    pub fn shift_origin(&mut self, d: &Vec3) {
+        let shift = |p: &mut [f64; 3]| {
+            for (x, dx) in p.iter_mut().zip(d.iter()) {
+                *x -= dx;
+            }
+        };
+        shift(&mut self.imu.position_b_m);
+        shift(&mut self.baro.position_b_m);
+        shift(&mut self.gps.position_b_m);
+        if let Some(a) = &mut self.airspeed {
+            shift(&mut a.position_b_m);
+        }
     }
 }
 

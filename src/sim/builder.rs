@@ -19,12 +19,16 @@
 //!
 //! Errors name the key as a scenario file would (`initial.lat_deg`, `params.SIM_WIND_TURB`),
 //! at line 0 of `<world builder>` (there is no file to point into).
+//!
+//! May use: [`crate::config`], [`crate::dynamics`], [`crate::variation`] and the rest of [`crate::sim`] (the
+//! scenario, the parameters, the world); nothing above the simulation.
 
 use super::params::ParamChangeConfig;
 use super::scenario::{EnvironmentConfig, InitialCondition, ScenarioConfig};
 use super::{Scenario, World};
 use crate::config::{ConfigError, ValidationError};
 use crate::dynamics::Method;
+use crate::variation::VehicleVariation;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -55,6 +59,7 @@ impl WorldBuilder {
                 controls: Vec::new(),
                 params: Default::default(),
                 param_changes: Vec::new(),
+                vehicle: VehicleVariation::default(),
             },
             dir: std::env::current_dir().unwrap_or_default(),
         }
@@ -107,6 +112,12 @@ impl WorldBuilder {
             t_s,
             values: [(name.to_string(), value)].into_iter().collect(),
         });
+        self
+    }
+
+    /// The vehicle varied from its airframe file (a file's `[vehicle]`).
+    pub fn vehicle(mut self, variation: VehicleVariation) -> Self {
+        self.cfg.vehicle = variation;
         self
     }
 

@@ -1,5 +1,10 @@
 //! Scenario files: an airframe, an initial condition, an environment, a control schedule,
 //! and how long and how finely to fly. `sixdof fly SCENARIO.toml --out FILE.csv` runs one.
+//!
+//! May use: [`crate::airframe`], [`crate::atmosphere`], [`crate::config`],
+//! [`crate::dynamics`], [`crate::earth`], [`crate::frames`], [`crate::ground`],
+//! [`crate::sensors`], [`crate::variation`] and the rest of [`crate::sim`] (the parameters, the schedules, the
+//! world); nothing above the simulation.
 
 use super::params::{self, Param, ParamChangeConfig, ParamSchedule, Source};
 use super::schedule::{ControlEntry, Shape};
@@ -11,6 +16,7 @@ use crate::dynamics::{Method, RigidBodyState};
 use crate::earth::{Earth, EarthConfig, Geodetic};
 use crate::frames::{Vec3, quat_from_euler};
 use crate::sensors::Sensors;
+use crate::variation::VehicleVariation;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -47,6 +53,9 @@ pub struct ScenarioConfig {
     /// Parameter changes at simulation times.
     #[serde(default)]
     pub param_changes: Vec<ParamChangeConfig>,
+    /// The vehicle varied from its airframe file (mass, inertia, CG, aero scales).
+    #[serde(default)]
+    pub vehicle: VehicleVariation,
 }
 
 fn yes() -> bool {
@@ -134,6 +143,9 @@ pub struct WorldFile {
     /// As a scenario file's `[[param_changes]]`.
     #[serde(default)]
     pub param_changes: Vec<ParamChangeConfig>,
+    /// As a scenario file's `[vehicle]`.
+    #[serde(default)]
+    pub vehicle: VehicleVariation,
 }
 
 impl WorldFile {
@@ -204,13 +216,27 @@ impl Scenario {
         dir: &Path,
         locate: &dyn Fn(&ValidationError) -> ConfigError,
     ) -> Result<Scenario, ConfigError> {
-        let schedule = cfg.validate().map_err(|e| locate(&e))?;
-        let vehicle = crate::airframe::resolve(&cfg.airframe, dir).map_err(|e| match e {
+        // the scenario's own keys first, then the airframe file (the order of the messages)
+        cfg.validate().map_err(|e| locate(&e))?;
+        let airframe = crate::airframe::resolve(&cfg.airframe, dir).map_err(|e| match e {
             crate::airframe::AirframeError::Unknown(msg) => {
                 locate(&ValidationError::new("airframe", msg))
             }
             crate::airframe::AirframeError::Config(c) => c,
         })?;
+        Scenario::with_airframe(cfg, &airframe, file, locate)
+    }
+
+    /// As [`Scenario::from_config`], with the airframe `cfg.airframe` names already loaded
+    /// (a campaign loads it once for all its runs).
+    pub fn with_airframe(
+        cfg: ScenarioConfig,
+        airframe: &Vehicle,
+        file: &str,
+        locate: &dyn Fn(&ValidationError) -> ConfigError,
+    ) -> Result<Scenario, ConfigError> {
+        let schedule = cfg.validate().map_err(|e| locate(&e))?;
+        let vehicle = cfg.vehicle.apply(airframe).map_err(|e| locate(&e))?;
         let mut sensors_cfg = vehicle.sensors.clone();
         if let Some(d) = &cfg.environment.date {
             sensors_cfg.mag.wmm_date = d.clone();
