@@ -1,7 +1,8 @@
 //! tools/campaign.py as CI can run it (no PX4): a campaign of stand-in flights
-//! (tools/autopilot_standin.py's hover against `sixdof run --speed max`) in dispersed winds,
-//! scheduled by a local Ray with 2 CPUs; one of its flights flown again alone with `--only`;
-//! and specs it must refuse before any flight starts (docs/campaigns.md).
+//! (tools/autopilot_standin.py's hover against `sixdof run --speed max`) in dispersed winds
+//! and masses, scheduled by a local Ray with 2 CPUs; one of its flights flown again alone
+//! with `--only`; `sixdof batch` in two shards through Ray, merged; and specs it must refuse
+//! before any flight starts (docs/campaigns.md).
 //!
 //! Python: the interpreter in `SIXDOF_PYTHON` (default `python3`) with tools/requirements.txt
 //! installed (ray, pyarrow, pymavlink). Without them the tests print `SKIP:` and pass, unless
@@ -81,19 +82,20 @@ fn spec(dir: &Path, extra: &str) -> PathBuf {
              instance_base = {INSTANCE_BASE}\ntimeout_s = 40.0\n\
              [mission]\ntarget_alt_m = 5.0\nduration_s = 12.0\ntol_m = 0.5\nhold_s = 4.0\n\
              [dispersions]\nSIM_WIND_SPD = {{ uniform = [1.0, 8.0] }}\n\
-             SIM_WIND_DIR = {{ uniform = [0.0, 360.0] }}\n{extra}"
+             SIM_WIND_DIR = {{ uniform = [0.0, 360.0] }}\n\
+             mass_scale = {{ uniform = [0.9, 1.1] }}\n{extra}"
         ),
     )
     .unwrap();
     path
 }
 
-/// Four stand-in flights in winds of 1-8 m/s from any direction, two at a time on a local
-/// Ray: the table has one row per flight, `run` first and 0..3, then the dispersed values
+/// Four stand-in flights in winds of 1-8 m/s from any direction, on quads 10 % lighter to
+/// 10 % heavier, two at a time on a local Ray: the table has one row per flight, `run` first and 0..3, then the dispersed values
 /// (named with their units) inside their ranges, and every flight held its hover (the
 /// stand-in's own check: mean altitude over the last 5 s within 0.5 m of 5 m; and the
 /// plant's truth over the 4 s window within 0.5 m). Flight 2 flown again alone
-/// (`--only 2`) draws the same wind and plant seed (a pure function of the campaign seed
+/// (`--only 2`) draws the same wind, mass and plant seed (a pure function of the campaign seed
 /// and the flight number) and passes again.
 #[test]
 fn a_standin_campaign_on_ray_scores_every_flight_and_reflies_one_alone() {
@@ -112,8 +114,8 @@ fn a_standin_campaign_on_ray_scores_every_flight_and_reflies_one_alone() {
     assert!(o.status.success(), "{}", text(&o));
     let (names, rows) = parquet(&python, &out.join("runs.parquet"));
     assert_eq!(
-        names[..3],
-        ["run", "SIM_WIND_SPD_mps", "SIM_WIND_DIR_deg"],
+        names[..4],
+        ["run", "SIM_WIND_SPD_mps", "SIM_WIND_DIR_deg", "mass_scale"],
         "{names:?}"
     );
     for col in [
@@ -133,18 +135,27 @@ fn a_standin_campaign_on_ray_scores_every_flight_and_reflies_one_alone() {
         let dir_deg = r["SIM_WIND_DIR_deg"].as_f64().unwrap();
         assert!((1.0..=8.0).contains(&spd), "{r}");
         assert!((0.0..=360.0).contains(&dir_deg), "{r}");
+        let mass = r["mass_scale"].as_f64().unwrap();
+        assert!((0.9..=1.1).contains(&mass), "{r}");
         assert_eq!(r["outcome"], "pass", "{r}");
         assert_eq!(r["pass"], true, "{r}");
         assert_eq!(r["exit_code"], 0, "{r}");
         assert_eq!(r["instance"], INSTANCE_BASE as u64 + i as u64, "{r}");
         let dz = r["hold_alt_err_max_m"].as_f64().unwrap();
         assert!(dz <= 0.5, "{r}");
-        // the world the flight flew holds its wind
+        // the world the flight flew holds its wind and mass (serde_json reads floats to
+        // within an ulp or so, hence the tolerance)
         let world = std::fs::read_to_string(out.join(format!("runs/{i:04}/world.toml"))).unwrap();
-        assert!(
-            world.contains(&format!("SIM_WIND_SPD = {spd:?}")),
-            "{world}"
-        );
+        let value = |key: &str| -> f64 {
+            world
+                .lines()
+                .find_map(|l| l.strip_prefix(&format!("{key} = ")))
+                .and_then(|v| v.parse().ok())
+                .unwrap_or_else(|| panic!("no {key} in {world}"))
+        };
+        assert!((value("SIM_WIND_SPD") - spd).abs() <= 1e-12, "{world}");
+        assert!((value("mass_scale") - mass).abs() <= 1e-12, "{world}");
+        assert!(world.contains("\n[vehicle]\nmass_scale = "), "{world}");
     }
     // four different winds: the draws depend on the flight number
     let mut speeds: Vec<f64> = rows
@@ -155,7 +166,7 @@ fn a_standin_campaign_on_ray_scores_every_flight_and_reflies_one_alone() {
     assert_eq!(speeds.len(), FLIGHTS, "{speeds:?}");
     let csv = std::fs::read_to_string(out.join("runs.csv")).unwrap();
     assert!(
-        csv.starts_with("run,SIM_WIND_SPD_mps,SIM_WIND_DIR_deg,"),
+        csv.starts_with("run,SIM_WIND_SPD_mps,SIM_WIND_DIR_deg,mass_scale,"),
         "{csv}"
     );
     assert_eq!(csv.lines().count(), FLIGHTS + 1, "{csv}");
@@ -180,6 +191,7 @@ fn a_standin_campaign_on_ray_scores_every_flight_and_reflies_one_alone() {
         "run",
         "SIM_WIND_SPD_mps",
         "SIM_WIND_DIR_deg",
+        "mass_scale",
         "seed",
         "outcome",
         "pass",
@@ -190,6 +202,59 @@ fn a_standin_campaign_on_ray_scores_every_flight_and_reflies_one_alone() {
             alone[0], rows[2]
         );
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `tools/campaign.py batch`: `sixdof batch` of the shipped gust campaign (its first 8 runs)
+/// in 2 shards, each a Ray task, merged: the same table as one unsharded `sixdof batch`, row
+/// for row, in runs.csv (the shards' lines as they wrote them, sorted by run) and in
+/// runs.parquet (pyarrow's reading of both files).
+#[test]
+fn a_batch_campaign_in_two_ray_shards_merges_to_the_unsharded_table() {
+    let Some(python) = python_with("ray, pyarrow", "ray and pyarrow") else {
+        return;
+    };
+    let _ray = RAY.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = scratch("batch");
+    let gust = common::path("campaigns/cessna172_gust.toml");
+    let gust = gust.to_str().unwrap();
+    let whole = dir.join("whole");
+    let o = Command::new(env!("CARGO_BIN_EXE_sixdof"))
+        .args(["batch", gust, "--runs", "8", "--jobs", "2", "--out"])
+        .arg(&whole)
+        .output()
+        .expect("sixdof batch");
+    assert!(o.status.success(), "{}", text(&o));
+    let sharded = dir.join("sharded");
+    let o = campaign(
+        &python,
+        &[
+            "batch",
+            gust,
+            "--shards",
+            "2",
+            "--runs",
+            "8",
+            "--jobs",
+            "2",
+            "--out",
+            sharded.to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    for k in 0..2 {
+        let shard = std::fs::read_to_string(sharded.join(format!("shard-{k}/runs.csv"))).unwrap();
+        assert_eq!(shard.lines().count(), 5, "shard {k} holds 4 runs:\n{shard}");
+    }
+    let csv = |d: &Path| std::fs::read_to_string(d.join("runs.csv")).unwrap();
+    assert_eq!(csv(&sharded), csv(&whole), "runs.csv");
+    assert!(csv(&whole).starts_with("run,"), "{}", csv(&whole));
+    let (names, rows) = parquet(&python, &sharded.join("runs.parquet"));
+    let (names_whole, rows_whole) = parquet(&python, &whole.join("runs.parquet"));
+    assert_eq!(names, names_whole);
+    assert_eq!(names[0], "run");
+    assert_eq!(rows.len(), 8);
+    assert_eq!(rows, rows_whole, "runs.parquet");
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -205,29 +270,29 @@ fn bad_specs_are_refused_with_file_line_and_key_before_any_flight() {
         // (appended to the spec, line, key, words of the message)
         (
             "SIM_WIND_SPX = 3.0\n",
-            14,
+            15,
             "dispersions.SIM_WIND_SPX",
             "unknown",
         ),
         (
             "SIM_WIND_TURB = { uniform = [0, 5] }\n",
-            14,
+            15,
             "dispersions.SIM_WIND_TURB.uniform",
             "outside SIM_WIND_TURB's range 0 .. 3",
         ),
         (
-            "mass_scale = { triangular = [0.9, 1.1] }\n",
-            14,
-            "dispersions.mass_scale.triangular",
+            "inertia_scale = { triangular = [0.9, 1.1] }\n",
+            15,
+            "dispersions.inertia_scale.triangular",
             "unknown form",
         ),
         (
             "SIM_WIND_TURB = { normal = { mean = 1, sigma = 1 } }\n",
-            14,
+            15,
             "dispersions.SIM_WIND_TURB.normal",
             "whole numbers",
         ),
-        ("[mission2]\n", 14, "mission2", "unknown key"),
+        ("[mission2]\n", 15, "mission2", "unknown key"),
     ];
     for (extra, line, key, words) in cases {
         let spec = spec(&dir, extra);

@@ -64,10 +64,9 @@ import tomllib
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 PARAMS_DOC = os.path.join(REPO, "docs", "params.md")
+SCENARIO_DOC = os.path.join(REPO, "docs", "scenario.md")
 
 RUNNERS = ("px4", "ardupilot", "standin")
-# Vehicle keys a world's [vehicle] table takes: (unit, min, max, kind).
-VEHICLE_KEYS = {"mass_scale": ("-", 0.5, 2.0, "number")}
 # Column-name suffixes of the units in docs/params.md (the repository's naming: `_mps`, ...).
 UNIT_SUFFIX = {"-": "", "m/s": "mps", "deg": "deg", "m": "m", "mGauss": "mgauss",
                "m/s^2": "mps2", "rad/s": "rps"}
@@ -95,6 +94,23 @@ def sim_params(path=PARAMS_DOC):
             lo, hi = (float(x) for x in cells[3].split(" .. "))
             kind = "number" if cells[2] == "number" else "whole"
             out[cells[0].strip("`")] = (cells[1], lo, hi, kind)
+    return out
+
+
+def vehicle_keys(path=SCENARIO_DOC):
+    """name -> (unit, min, max, "number"): the number keys of the `[vehicle]` table of
+    docs/scenario.md (mass_scale, inertia_scale), which tests/scenario_docs.rs checks
+    against the parser."""
+    out, inside = {}, False
+    with open(path) as f:
+        for line in f:
+            if line.startswith("## "):
+                inside = line.strip() == "## `[vehicle]`"
+            elif inside and line.startswith("| `"):
+                cells = [c.strip() for c in line.strip().strip("|").split("|")]
+                if cells[1] == "number" and " .. " in cells[4]:
+                    lo, hi = (float(x) for x in cells[4].split(" .. "))
+                    out[cells[0].strip("`")] = (cells[2], lo, hi, "number")
     return out
 
 
@@ -250,17 +266,17 @@ def check_mission(loc, runner, mission, spec_dir):
     return opts
 
 
-def check_dispersion(loc, name, d, sim):
+def check_dispersion(loc, name, d, sim, vehicle):
     """One dispersion, validated: ("fixed", x) | ("uniform", lo, hi) | ("normal", mean,
     sigma, lo, hi) | ("list", [..]), with the parameter's (unit, min, max, kind)."""
     where = ["dispersions", name]
     if name in sim:
         unit, pmin, pmax, kind = sim[name]
-    elif name in VEHICLE_KEYS:
-        unit, pmin, pmax, kind = VEHICLE_KEYS[name]
+    elif name in vehicle:
+        unit, pmin, pmax, kind = vehicle[name]
     else:
         raise loc.error(where, "unknown: neither a simulation parameter of docs/params.md nor "
-                               "a vehicle key (" + ", ".join(VEHICLE_KEYS) + ")")
+                               "a [vehicle] key of docs/scenario.md (" + ", ".join(vehicle) + ")")
 
     def value(v, keys, what="value"):
         if not _num(v) or not math.isfinite(v):
@@ -276,7 +292,7 @@ def check_dispersion(loc, name, d, sim):
         return ("fixed", value(d, [])), (unit, pmin, pmax, kind)
     if not isinstance(d, dict) or len(d) != 1:
         raise loc.error(where, "must be a number, { uniform = [lo, hi] }, { normal = { mean = "
-                               "M, sigma = S } } or { list = [...] }")
+                               "M, sigma = S[, clip = [lo, hi]] } } or { list = [...] }")
     (form, arg), = d.items()
     if form == "uniform":
         if not isinstance(arg, list) or len(arg) != 2:
@@ -289,20 +305,23 @@ def check_dispersion(loc, name, d, sim):
         if kind != "number":
             raise loc.error(where + [form], f"{name} takes whole numbers: use uniform or list")
         if not isinstance(arg, dict):
-            raise loc.error(where + [form], "must be { mean = M, sigma = S[, min = A, max = B] }")
+            raise loc.error(where + [form], "must be { mean = M, sigma = S[, clip = [lo, hi]] }")
         for k in arg:
-            if k not in ("mean", "sigma", "min", "max"):
-                raise loc.error(where + [form, k], "unknown key; known: mean, sigma, min, max")
+            if k not in ("mean", "sigma", "clip"):
+                raise loc.error(where + [form, k], "unknown key; known: mean, sigma, clip")
         if "mean" not in arg or "sigma" not in arg:
             raise loc.error(where + [form], "needs mean and sigma")
         mean = value(arg["mean"], [form, "mean"], "mean")
         sigma = arg["sigma"]
         if not _num(sigma) or not sigma >= 0 or not math.isfinite(sigma):
             raise loc.error(where + [form, "sigma"], f"must be a number >= 0, not {sigma!r}")
-        lo = value(arg.get("min", pmin), [form, "min"], "min")
-        hi = value(arg.get("max", pmax), [form, "max"], "max")
-        if not lo <= mean <= hi:
-            raise loc.error(where + [form], f"mean {mean} is outside [min, max] = [{lo}, {hi}]")
+        clip = arg.get("clip", [pmin, pmax])
+        if not isinstance(clip, list) or len(clip) != 2:
+            raise loc.error(where + [form, "clip"], "must be [lo, hi]")
+        lo = value(clip[0], [form, "clip"], "clip lo")
+        hi = value(clip[1], [form, "clip"], "clip hi")
+        if lo > hi:
+            raise loc.error(where + [form, "clip"], f"lo {lo} > hi {hi}")
         return ("normal", mean, sigma, lo, hi), (unit, pmin, pmax, kind)
     if form == "list":
         if not isinstance(arg, list) or not arg:
@@ -368,12 +387,12 @@ def load_spec(path):
         base = {"initial": {"lat_deg": HOME[0], "lon_deg": HOME[1], "alt_m": HOME[2],
                             "on_ground": True}}
     mission = check_mission(loc, runner, doc.get("mission", {}), spec_dir)
-    sim = sim_params()
+    sim, vehicle = sim_params(), vehicle_keys()
     dispersions, columns = {}, {}
     for name, d in doc.get("dispersions", {}).items():
-        form, (unit, pmin, pmax, kind) = check_dispersion(loc, name, d, sim)
+        form, (unit, pmin, pmax, kind) = check_dispersion(loc, name, d, sim, vehicle)
         dispersions[name] = {"form": form, "unit": unit, "kind": kind,
-                             "table": "vehicle" if name in VEHICLE_KEYS else "params"}
+                             "table": "vehicle" if name in vehicle else "params"}
         columns[name] = column_name(name, unit)
     return {
         "path": path, "runner": runner, "flights": doc["flights"], "seed": doc["seed"],
@@ -413,14 +432,11 @@ def draw(form, kind, seed, run, name):
         if kind == "whole":
             return int(lo) + min(int(u * (int(hi) - int(lo) + 1)), int(hi) - int(lo))
         return lo + (hi - lo) * u
-    # normal, truncated to [lo, hi] by drawing again: Box-Muller on draws 2j, 2j + 1
+    # normal, clipped to [lo, hi] (as sixdof batch's `clip`): Box-Muller on draws 0 and 1
     mean, sigma, lo, hi = form[1:]
-    for j in range(1000):
-        u1, u2 = unit_draw(seed, run, name, 2 * j), unit_draw(seed, run, name, 2 * j + 1)
-        x = mean + sigma * math.sqrt(-2.0 * math.log(1.0 - u1)) * math.cos(2.0 * math.pi * u2)
-        if lo <= x <= hi:
-            return x
-    return min(max(mean, lo), hi)
+    u1, u2 = unit_draw(seed, run, name, 0), unit_draw(seed, run, name, 1)
+    x = mean + sigma * math.sqrt(-2.0 * math.log(1.0 - u1)) * math.cos(2.0 * math.pi * u2)
+    return min(max(x, lo), hi)
 
 
 def flight_values(spec, run):
@@ -1116,11 +1132,11 @@ def report_again(args):
 
 # ---- batch: `sixdof batch` in shards ---------------------------------------------------------
 
-def run_shard(sixdof, spec, shard, shards, out, threads):
+def run_shard(sixdof, spec, shard, shards, out, threads, extra):
     """One shard; (shard, exit code, wall s, the tail of its stderr)."""
     t0 = time.monotonic()
     cmd = [sixdof, "batch", spec, "--shard", f"{shard}/{shards}", "--out",
-           os.path.join(out, f"shard-{shard}")]
+           os.path.join(out, f"shard-{shard}")] + extra
     if threads:
         cmd += ["--jobs", str(threads)]
     r = subprocess.run(cmd, capture_output=True, text=True, stdin=subprocess.DEVNULL,
@@ -1165,8 +1181,8 @@ def run_batch(args):
     if not os.path.isfile(sixdof):
         print(f"campaign: no sixdof binary at {sixdof} (cargo build --release)", file=sys.stderr)
         return 2
-    if args.shards < 1 or args.threads < 0:
-        print("campaign: --shards must be >= 1 and --threads >= 0", file=sys.stderr)
+    if args.shards < 1 or args.threads < 0 or args.runs < 0:
+        print("campaign: --shards must be >= 1, --threads and --runs >= 0", file=sys.stderr)
         return 2
     out = os.path.abspath(args.out)
     os.makedirs(out, exist_ok=True)
@@ -1175,7 +1191,9 @@ def run_batch(args):
     print(f"campaign: sixdof batch in {args.shards} shards on Ray ({cpus:g} CPUs)", flush=True)
     t0 = time.monotonic()
     task = ray.remote(run_shard).options(num_cpus=max(args.threads, 1), max_retries=0)
-    refs = [task.remote(sixdof, spec, i, args.shards, out, args.threads)
+    extra = (["--runs", str(args.runs)] if args.runs else []) + \
+        (["--resume"] if args.resume else [])
+    refs = [task.remote(sixdof, spec, i, args.shards, out, args.threads, extra)
             for i in range(args.shards)]
     ok, failed = [], []
     for ref in refs:
@@ -1221,6 +1239,10 @@ def main(argv=None):
                         help="sixdof batch --jobs per shard (and the Ray CPUs each takes)")
         ap.add_argument("--jobs", type=int, default=0, help="local Ray CPUs (default: all)")
         ap.add_argument("--address", help="join this Ray cluster instead (auto: the local one)")
+        ap.add_argument("--runs", type=int, default=0,
+                        help="sixdof batch --runs: only runs 0 .. N-1 of the campaign")
+        ap.add_argument("--resume", action="store_true",
+                        help="sixdof batch --resume: each shard goes on from its journal")
         ap.add_argument("--sixdof", default=sixdof_default)
         return run_batch(ap.parse_args(argv[1:]))
     if argv[:1] == ["report"]:
