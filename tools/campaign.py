@@ -34,11 +34,11 @@ process, without Ray. A flight that fails, times out or crashes is a row with it
 the table is rewritten after every flight, so an interrupted campaign keeps what it flew.
 
 Batch. `batch` runs `sixdof batch CAMPAIGN.toml --shard I/N --out DIR/shard-I [--jobs T]`
-for I = 0..N-1 as Ray tasks (T CPUs each) and merges the shards: DIR/runs.parquet (pyarrow,
-sorted by `run`) and DIR/runs.csv (the shards' rows, as written, sorted by `run`).
+for I = 0..N-1 as Ray tasks (T CPUs each), then `sixdof batch CAMPAIGN.toml --merge
+DIR/shard-0 ... --out DIR`: DIR/runs.parquet and DIR/runs.csv, sorted by `run`.
 
-Exit codes: 0 every flight passed (batch: every shard exited 0), 1 some did not, 2 a bad
-spec or option (the message names file:line: key), 4 Ray or pyarrow missing.
+Exit codes: 0 every flight passed (batch: every shard exited 0 and the merge holds every
+run), 1 some did not, 2 a bad spec or option (the message names file:line: key), 4 Ray or pyarrow missing.
 """
 
 import argparse
@@ -1144,34 +1144,6 @@ def run_shard(sixdof, spec, shard, shards, out, threads, extra):
     return shard, r.returncode, time.monotonic() - t0, (r.stderr or "")[-2000:]
 
 
-def merge_shards(out, shards):
-    """DIR/runs.parquet and DIR/runs.csv from DIR/shard-I/: rows sorted by `run`."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-    tables, header, lines = [], None, []
-    for i in shards:
-        d = os.path.join(out, f"shard-{i}")
-        tables.append(pq.read_table(os.path.join(d, "runs.parquet")))
-        with open(os.path.join(d, "runs.csv"), newline="") as f:
-            text = f.read().splitlines()
-        if not text:
-            continue
-        if header is None:
-            header = text[0]
-        elif text[0] != header:
-            raise ValueError(f"shard {i}'s runs.csv header differs from shard {shards[0]}'s")
-        lines += [ln for ln in text[1:] if ln]
-    table = pa.concat_tables(tables).sort_by("run")
-    runs = table.column("run").to_pylist()
-    if len(set(runs)) != len(runs):
-        raise ValueError("the shards hold the same run twice")
-    pq.write_table(table, os.path.join(out, "runs.parquet"))
-    lines.sort(key=lambda ln: int(ln.split(",", 1)[0]))
-    with open(os.path.join(out, "runs.csv"), "w", newline="") as f:
-        f.write("\n".join(([header] if header else []) + lines) + "\n")
-    return table.num_rows
-
-
 def run_batch(args):
     spec = os.path.abspath(args.spec)
     sixdof = os.path.abspath(args.sixdof)
@@ -1211,14 +1183,18 @@ def run_batch(args):
             print(f"campaign: shard {shard} stderr:\n{err}", file=sys.stderr)
     ray.shutdown()
     if ok:
-        try:
-            n = merge_shards(out, sorted(ok))
-        except (OSError, ValueError) as exc:
-            print(f"campaign: merging the shards: {exc}", file=sys.stderr)
+        # sixdof batch's own merge: it checks that every shard is of this campaign, writes
+        # the table in run order (CSV and Parquet) and names the runs no shard holds
+        cmd = [sixdof, "batch", spec, "--merge"] + [os.path.join(out, f"shard-{i}")
+                                                     for i in sorted(ok)] + ["--out", out]
+        if args.runs:
+            cmd += ["--runs", str(args.runs)]
+        r = subprocess.run(cmd, capture_output=True, text=True, stdin=subprocess.DEVNULL)
+        print(f"campaign: {(r.stderr or r.stdout).strip()}", flush=True)
+        if r.returncode != 0:
             return 1
-        print(f"campaign: {n} runs merged from {len(ok)} shards into "
-              f"{os.path.join(out, 'runs.parquet')} and runs.csv in "
-              f"{time.monotonic() - t0:.1f} s", flush=True)
+        print(f"campaign: {len(ok)} shards merged into {os.path.join(out, 'runs.parquet')} and "
+              f"runs.csv in {time.monotonic() - t0:.1f} s", flush=True)
     if failed:
         print(f"campaign: {len(failed)} of {args.shards} shards failed: their runs are missing",
               file=sys.stderr)
