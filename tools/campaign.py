@@ -731,7 +731,12 @@ def fly(job):
                        real_time_factor=fig.get("real_time_factor"))
             if runner == "px4":
                 row["flight_pass"] = s.get("flight_ok")
-                row.update({k: v for k, v in ulog_scores(run_dir).items() if v is not None})
+                u = s.get("ulog")
+                scores = ({"att_err_rms_deg": u.get("attitude_err_rms_deg"),
+                           "horiz_err_rms_m": u.get("horiz_err_rms_m"),
+                           "failsafes": u.get("failsafe_activations"), "ulog_pass": u.get("pass")}
+                          if u else ulog_scores(run_dir))  # a ULog the script did not score
+                row.update({k: v for k, v in scores.items() if v is not None})
             else:
                 row["flight_pass"] = s.get("pass")
                 row.update(att_err_rms_deg=fig.get("att_err_rms_deg"),
