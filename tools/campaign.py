@@ -533,12 +533,24 @@ def check_world_with_plant(spec, sixdof):
 
 # ---- one flight ------------------------------------------------------------------------------
 
-def _die_with_parent():
-    """In the child, before exec: SIGKILL when the process that started it dies (Linux
-    prctl PR_SET_PDEATHSIG), so a flight does not outlive a killed Ray worker; and no
-    signal blocked or ignored. A Ray worker blocks SIGINT, and a signal mask outlives exec:
-    without this PX4 and the plant would never see the SIGINT that stops them cleanly (PX4
-    closes its ULog on it)."""
+def _child_setup(nice=None):
+    """What a flight's process needs, set in the child before exec (a preexec_fn):
+
+    * SIGKILL when the process that started it dies (Linux prctl PR_SET_PDEATHSIG), so a
+      flight does not outlive a killed Ray worker;
+    * no signal blocked or ignored: a Ray worker blocks SIGINT, and a signal mask outlives
+      exec, so PX4 and the plant would never see the SIGINT that stops them cleanly (PX4
+      closes its ULog on it);
+    * the campaign's niceness (`nice -n 10 tools/campaign.py ...`): Ray starts its workers
+      15 nicer than itself (its RAY_worker_niceness), which would put the flights below
+      everything else on the machine. Lowering a niceness needs root; without it the
+      worker's stays.
+    """
+    if nice is not None:
+        try:
+            os.setpriority(os.PRIO_PROCESS, 0, nice)
+        except OSError:
+            pass
     signal.pthread_sigmask(signal.SIG_SETMASK, [])
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, signal.SIG_DFL)
@@ -599,7 +611,7 @@ class InstanceLock:
         os.close(self.fd)
 
 
-def run_process(cmd, log_path, timeout_s, cwd=None):
+def run_process(cmd, log_path, timeout_s, nice=None, cwd=None):
     """(exit code or None, timed out, wall s): SIGINT to the group at the timeout (the flight
     scripts then stop PX4 and the plant), SIGKILL 60 s later."""
     t0 = time.monotonic()
@@ -608,7 +620,7 @@ def run_process(cmd, log_path, timeout_s, cwd=None):
         log.flush()
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
                                 stdin=subprocess.DEVNULL, cwd=cwd, start_new_session=True,
-                                preexec_fn=_die_with_parent)
+                                preexec_fn=lambda: _child_setup(nice))
         timed_out = False
         try:
             proc.wait(timeout_s)
@@ -723,7 +735,7 @@ def fly(job):
                     summary_path] + job["script_args"]
             row["instance"] = instance
             rc, timed_out, wall = run_process(isolated(cmd), os.path.join(run_dir, "run.log"),
-                                              job["timeout_s"])
+                                              job["timeout_s"], job["nice"])
             s = _read_json(summary_path) or {}
             fig = s.get("figures", {})
             row.update(hold_alt_err_max_m=fig.get("hold_alt_err_max_m"),
@@ -754,14 +766,14 @@ def fly(job):
             with open(os.path.join(run_dir, "sixdof.log"), "w") as plant_log:
                 plant = subprocess.Popen(plant_cmd, stdout=plant_log, stderr=subprocess.STDOUT,
                                          stdin=subprocess.DEVNULL, start_new_session=True,
-                                         preexec_fn=_die_with_parent)
+                                         preexec_fn=lambda: _child_setup(job["nice"]))
             try:
                 cmd = [py, os.path.join(HERE, "autopilot_standin.py"), "--instance",
                        str(instance), "--expect-alt", str(m["target_alt_m"]), "--log",
                        os.path.join(run_dir, "standin.csv"), "--wall-timeout",
                        str(job["timeout_s"])] + job["script_args"]
                 rc, timed_out, wall = run_process(cmd, os.path.join(run_dir, "standin.log"),
-                                                  job["timeout_s"] + 10)
+                                                  job["timeout_s"] + 10, job["nice"])
             finally:
                 if plant.poll() is None:
                     plant.send_signal(signal.SIGINT)
@@ -952,7 +964,8 @@ def run_campaign(args):
                      "run_rel": os.path.join("runs", f"{i:04d}"),
                      "timeout_s": spec["timeout_s"], "sixdof": sixdof,
                      "px4_build": meta["px4_build"], "ardupilot": meta["ardupilot"],
-                     "instance_base": spec["instance_base"]})
+                     "instance_base": spec["instance_base"],
+                     "nice": os.getpriority(os.PRIO_PROCESS, 0)})
     if runner == "standin":
         m = spec["mission"]
         for j in jobs:
@@ -1137,7 +1150,7 @@ def report_again(args):
 
 # ---- batch: `sixdof batch` in shards ---------------------------------------------------------
 
-def run_shard(sixdof, spec, shard, shards, out, threads, extra):
+def run_shard(sixdof, spec, shard, shards, out, threads, extra, nice):
     """One shard; (shard, exit code, wall s, the tail of its stderr)."""
     t0 = time.monotonic()
     cmd = [sixdof, "batch", spec, "--shard", f"{shard}/{shards}", "--out",
@@ -1145,7 +1158,7 @@ def run_shard(sixdof, spec, shard, shards, out, threads, extra):
     if threads:
         cmd += ["--jobs", str(threads)]
     r = subprocess.run(cmd, capture_output=True, text=True, stdin=subprocess.DEVNULL,
-                       preexec_fn=_die_with_parent)
+                       preexec_fn=lambda: _child_setup(nice))
     return shard, r.returncode, time.monotonic() - t0, (r.stderr or "")[-2000:]
 
 
@@ -1170,7 +1183,8 @@ def run_batch(args):
     task = ray.remote(run_shard).options(num_cpus=max(args.threads, 1), max_retries=0)
     extra = (["--runs", str(args.runs)] if args.runs else []) + \
         (["--resume"] if args.resume else [])
-    refs = [task.remote(sixdof, spec, i, args.shards, out, args.threads, extra)
+    nice = os.getpriority(os.PRIO_PROCESS, 0)
+    refs = [task.remote(sixdof, spec, i, args.shards, out, args.threads, extra, nice)
             for i in range(args.shards)]
     ok, failed = [], []
     for ref in refs:
