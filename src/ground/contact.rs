@@ -8,10 +8,11 @@
 //! friction state and limits ([`super::GroundState`]); nothing above physics.
 
 use super::friction::friction_coefficients;
-use super::kinematics::{clamp_abs, dot2, finite_or_zero, kinematics, wheel_axes};
-use super::{ContactInput, GroundCommands, GroundModel, GroundState, MAX_CONTACTS};
+use super::kinematics::{Kinematics, clamp_abs, dot2, finite_or_zero, kinematics, wheel_axes};
+use super::{Contact, ContactInput, GroundCommands, GroundModel, GroundState, MAX_CONTACTS};
 use crate::dynamics::Wrench;
 use crate::frames::{Vec3, dcm};
+use nalgebra::Matrix3;
 
 /// What one contact does at one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -77,8 +78,23 @@ pub fn forces(
     cmd: &GroundCommands,
 ) -> GroundOutput {
     let mut out = GroundOutput::default();
-    contact_forces(model, state, input, cmd, Some(&mut out));
+    forces_into(model, state, input, cmd, &mut out);
     out
+}
+
+/// [`forces`] written into `out` in place: afterwards `*out == forces(..)`, for an `out`
+/// whose contacts from its `count` on are defaults (as in every output of this module).
+/// No allocation, and no copy of the whole output.
+pub fn forces_into(
+    model: &GroundModel,
+    state: &GroundState,
+    input: &ContactInput,
+    cmd: &GroundCommands,
+    out: &mut GroundOutput,
+) {
+    contact_pass(model, input, Some(out), |i, c, k, c_nb| {
+        contact_force(i, c, state, k, cmd, c_nb)
+    });
 }
 
 /// The wrench of [`forces`] alone, without its per-contact report (what a derivative
@@ -89,84 +105,159 @@ pub fn wrench(
     input: &ContactInput,
     cmd: &GroundCommands,
 ) -> Wrench {
-    contact_forces(model, state, input, cmd, None)
+    contact_pass(model, input, None, |i, c, k, c_nb| {
+        contact_force(i, c, state, k, cmd, c_nb)
+    })
 }
 
-/// The contact forces' wrench, and their report into `out` when given (a default output
-/// for a non-finite input or result, whose wrench is then zero).
-fn contact_forces(
+/// The friction state advanced at `input` ([`GroundState::update`]) and the forces at the
+/// same input for the advanced state into `out` ([`forces_into`], same precondition on
+/// `out`), in one pass over the contacts: each contact's kinematics serve both. The result
+/// is that of the update followed by [`forces`]: a contact's update reads and writes its own
+/// entries of the state only, and its force reads them after its update.
+pub fn update_and_forces(
     model: &GroundModel,
-    state: &GroundState,
+    state: &mut GroundState,
     input: &ContactInput,
     cmd: &GroundCommands,
+    out: &mut GroundOutput,
+) {
+    contact_pass(model, input, Some(out), |i, c, k, c_nb| {
+        state.update_contact(i, c, k, cmd, c_nb);
+        contact_force(i, c, state, k, cmd, c_nb)
+    });
+}
+
+/// The force of one contact: its report (normal force, friction and deflection zero), and
+/// what a loaded contact adds.
+struct ContactForce {
+    info: ContactInfo,
+    loaded: Option<Loaded>,
+}
+
+/// What a loaded contact adds to the wrench and to its report.
+struct Loaded {
+    /// Normal and friction force, body axes, N.
+    force_b: Vec3,
+    /// Where it acts: the ground point below the contact, body axes from the CG, m.
+    at_ground_b: Vec3,
+    /// Normal force N, N.
+    normal_n: f64,
+    /// Friction force (north, east), N.
+    friction: [f64; 2],
+    /// Bristle deflection (north, east), m.
+    delta: [f64; 2],
+}
+
+/// Contact `i`'s force at its kinematics `k` for the friction state `state`.
+#[inline]
+fn contact_force(
+    i: usize,
+    c: &Contact,
+    state: &GroundState,
+    k: &Kinematics,
+    cmd: &GroundCommands,
+    c_nb: &Matrix3<f64>,
+) -> ContactForce {
+    let sliding = state.sliding[i];
+    let info = ContactInfo {
+        position_ned_m: k.position_ned,
+        compression_m: k.compression,
+        sink_rate_mps: k.velocity_ned.z,
+        normal_force_n: 0.0,
+        friction_ned_n: Vec3::zeros(),
+        deflection_ned_m: Vec3::zeros(),
+        touchdown_sink_rate_mps: state.touchdown_sink_rate_mps[i],
+        touching: k.compression > 0.0,
+        sliding,
+    };
+    if !(k.normal > 0.0) {
+        return ContactForce { info, loaded: None };
+    }
+    let n = k.normal;
+    let p = [k.position_ned.x, k.position_ned.y];
+    let v = [k.velocity_ned.x, k.velocity_ned.y];
+    let delta = match state.anchor_ne_m(i) {
+        Some(a) => [p[0] - a[0], p[1] - a[1]],
+        None => [0.0, 0.0],
+    };
+    let kt = c.tangential_stiffness_npm;
+    let ct = c.tangential_damping_nspm;
+    let trial = [-kt * delta[0] - ct * v[0], -kt * delta[1] - ct * v[1]];
+    let (mu_roll, mu) = friction_coefficients(c, sliding, cmd.brake[i]);
+    let friction = match wheel_axes(c, cmd.steer[i], c_nb) {
+        None => {
+            let limit = mu * n;
+            let len = trial[0].hypot(trial[1]);
+            if len > limit {
+                let s = limit / len;
+                [trial[0] * s, trial[1] * s]
+            } else {
+                trial
+            }
+        }
+        Some((e_r, e_l)) => {
+            let f_r = clamp_abs(dot2(trial, e_r), mu_roll * n);
+            let f_l = clamp_abs(dot2(trial, e_l), mu * n);
+            [f_r * e_r[0] + f_l * e_l[0], f_r * e_r[1] + f_l * e_l[1]]
+        }
+    };
+    let c_bn = c_nb.transpose();
+    let force_ned = Vec3::new(friction[0], friction[1], -n);
+    ContactForce {
+        info,
+        loaded: Some(Loaded {
+            force_b: c_bn * force_ned,
+            at_ground_b: c.position_b + c_bn * Vec3::new(0.0, 0.0, -k.compression),
+            normal_n: n,
+            friction,
+            delta,
+        }),
+    }
+}
+
+/// One pass over the contacts at `input`: `force` gives each contact's force from its
+/// kinematics; their wrench about the CG, and the report into `out` when given (a default
+/// output for a non-finite input or result, whose wrench is then zero).
+fn contact_pass(
+    model: &GroundModel,
+    input: &ContactInput,
     mut out: Option<&mut GroundOutput>,
+    mut force: impl FnMut(usize, &Contact, &Kinematics, &Matrix3<f64>) -> ContactForce,
 ) -> Wrench {
     if !input.is_finite() {
+        if let Some(o) = out {
+            *o = GroundOutput::default();
+        }
         return Wrench::default();
     }
     let c_nb = dcm(&input.attitude);
-    let c_bn = c_nb.transpose();
+    let count = model.contacts.len().min(MAX_CONTACTS);
     if let Some(o) = out.as_deref_mut() {
         o.height_agl_m = input.height_agl_m();
-        o.count = model.contacts.len().min(MAX_CONTACTS);
+        // the entries past the new count back to their defaults
+        for info in o.contacts.iter_mut().take(o.count).skip(count) {
+            *info = ContactInfo::default();
+        }
+        o.count = count;
     }
     let mut total_normal_force_n = 0.0;
     let mut wrench = Wrench::default();
     for (i, c) in model.contacts.iter().enumerate().take(MAX_CONTACTS) {
         let k = kinematics(c, input, &c_nb);
-        let sliding = state.sliding[i];
+        let f = force(i, c, &k, &c_nb);
+        let mut info = f.info;
+        if let Some(l) = f.loaded {
+            wrench.force_b += l.force_b;
+            wrench.moment_b += l.at_ground_b.cross(&l.force_b);
+            info.normal_force_n = l.normal_n;
+            info.friction_ned_n = Vec3::new(l.friction[0], l.friction[1], 0.0);
+            info.deflection_ned_m = Vec3::new(l.delta[0], l.delta[1], 0.0);
+            total_normal_force_n += l.normal_n;
+        }
         if let Some(o) = out.as_deref_mut() {
-            let info = &mut o.contacts[i];
-            info.position_ned_m = k.position_ned;
-            info.compression_m = k.compression;
-            info.sink_rate_mps = k.velocity_ned.z;
-            info.touching = k.compression > 0.0;
-            info.touchdown_sink_rate_mps = state.touchdown_sink_rate_mps[i];
-            info.sliding = sliding;
+            o.contacts[i] = info;
         }
-        if !(k.normal > 0.0) {
-            continue;
-        }
-        let n = k.normal;
-        let p = [k.position_ned.x, k.position_ned.y];
-        let v = [k.velocity_ned.x, k.velocity_ned.y];
-        let delta = match state.anchor_ne_m(i) {
-            Some(a) => [p[0] - a[0], p[1] - a[1]],
-            None => [0.0, 0.0],
-        };
-        let kt = c.tangential_stiffness_npm;
-        let ct = c.tangential_damping_nspm;
-        let trial = [-kt * delta[0] - ct * v[0], -kt * delta[1] - ct * v[1]];
-        let (mu_roll, mu) = friction_coefficients(c, sliding, cmd.brake[i]);
-        let friction = match wheel_axes(c, cmd.steer[i], &c_nb) {
-            None => {
-                let limit = mu * n;
-                let len = trial[0].hypot(trial[1]);
-                if len > limit {
-                    let s = limit / len;
-                    [trial[0] * s, trial[1] * s]
-                } else {
-                    trial
-                }
-            }
-            Some((e_r, e_l)) => {
-                let f_r = clamp_abs(dot2(trial, e_r), mu_roll * n);
-                let f_l = clamp_abs(dot2(trial, e_l), mu * n);
-                [f_r * e_r[0] + f_l * e_l[0], f_r * e_r[1] + f_l * e_l[1]]
-            }
-        };
-        let force_ned = Vec3::new(friction[0], friction[1], -n);
-        let force_b = c_bn * force_ned;
-        let at_ground_b = c.position_b + c_bn * Vec3::new(0.0, 0.0, -k.compression);
-        wrench.force_b += force_b;
-        wrench.moment_b += at_ground_b.cross(&force_b);
-        if let Some(o) = out.as_deref_mut() {
-            let info = &mut o.contacts[i];
-            info.normal_force_n = n;
-            info.friction_ned_n = Vec3::new(friction[0], friction[1], 0.0);
-            info.deflection_ned_m = Vec3::new(delta[0], delta[1], 0.0);
-        }
-        total_normal_force_n += n;
     }
     let finite = wrench.force_b.iter().all(|v| v.is_finite())
         && wrench.moment_b.iter().all(|v| v.is_finite())

@@ -4,9 +4,10 @@
 //! May use: [`crate::frames`], the validated model ([`super::GroundModel`]) and the contact
 //! kinematics of [`super::kinematics`]; nothing above physics.
 
-use super::kinematics::{clamp_abs, dot2, finite_or_zero, kinematics, wheel_axes};
+use super::kinematics::{Kinematics, clamp_abs, dot2, finite_or_zero, kinematics, wheel_axes};
 use super::{Contact, ContactInput, GroundCommands, GroundModel, MAX_CONTACTS, STICK_SPEED_MPS};
 use crate::frames::dcm;
+use nalgebra::Matrix3;
 
 /// The friction state: one anchor and one stick/slide flag per contact. Advanced once per
 /// step by [`GroundState::update`]; held constant inside the integrator's stages.
@@ -85,64 +86,78 @@ impl GroundState {
         let c_nb = dcm(&input.attitude);
         for (i, c) in model.contacts.iter().enumerate().take(MAX_CONTACTS) {
             let k = kinematics(c, input, &c_nb);
-            let p = [k.position_ned.x, k.position_ned.y];
-            let v = [k.velocity_ned.x, k.velocity_ned.y];
-            let touching = k.compression > 0.0;
-            self.touchdown_sink_rate_mps[i] = if touching && !self.touching[i] {
-                self.sink_rate_mps[i].max(k.velocity_ned.z)
-            } else {
-                0.0
-            };
-            self.touching[i] = touching;
-            self.sink_rate_mps[i] = k.velocity_ned.z;
-            if !(k.normal > 0.0) {
-                self.anchor_ne_m[i] = p;
-                self.anchored[i] = true;
-                self.sliding[i] = false;
-                continue;
-            }
-            let mut delta = match self.anchor_ne_m(i) {
-                Some(a) => [p[0] - a[0], p[1] - a[1]],
-                None => [0.0, 0.0],
-            };
-            let kt = c.tangential_stiffness_npm;
-            let n = k.normal;
-            let kinetic_max = c.dynamic_friction * n / kt;
-            let static_max = c.static_friction * n / kt;
-            match wheel_axes(c, cmd.steer[i], &c_nb) {
-                None => {
-                    let len = delta[0].hypot(delta[1]);
-                    if !self.sliding[i] && len > static_max {
-                        self.sliding[i] = true;
-                    }
-                    if self.sliding[i] {
-                        if len > kinetic_max {
-                            let s = kinetic_max / len;
-                            delta = [delta[0] * s, delta[1] * s];
-                        }
-                        if v[0].hypot(v[1]) < STICK_SPEED_MPS {
-                            self.sliding[i] = false;
-                        }
-                    }
-                }
-                Some((e_r, e_l)) => {
-                    let mut d_l = dot2(delta, e_l);
-                    if !self.sliding[i] && d_l.abs() > static_max {
-                        self.sliding[i] = true;
-                    }
-                    if self.sliding[i] {
-                        d_l = clamp_abs(d_l, kinetic_max);
-                        if dot2(v, e_l).abs() < STICK_SPEED_MPS {
-                            self.sliding[i] = false;
-                        }
-                    }
-                    let (mu_roll, _) = friction_coefficients(c, self.sliding[i], cmd.brake[i]);
-                    let d_r = clamp_abs(dot2(delta, e_r), mu_roll * n / kt);
-                    delta = [d_r * e_r[0] + d_l * e_l[0], d_r * e_r[1] + d_l * e_l[1]];
-                }
-            }
-            self.anchor_ne_m[i] = [p[0] - delta[0], p[1] - delta[1]];
-            self.anchored[i] = true;
+            self.update_contact(i, c, &k, cmd, &c_nb);
         }
+    }
+
+    /// The update of contact `i` alone ([`GroundState::update`]), at its kinematics `k`
+    /// under the attitude `c_nb` (body -> NED). Touches index `i` only.
+    #[inline]
+    pub(super) fn update_contact(
+        &mut self,
+        i: usize,
+        c: &Contact,
+        k: &Kinematics,
+        cmd: &GroundCommands,
+        c_nb: &Matrix3<f64>,
+    ) {
+        let p = [k.position_ned.x, k.position_ned.y];
+        let v = [k.velocity_ned.x, k.velocity_ned.y];
+        let touching = k.compression > 0.0;
+        self.touchdown_sink_rate_mps[i] = if touching && !self.touching[i] {
+            self.sink_rate_mps[i].max(k.velocity_ned.z)
+        } else {
+            0.0
+        };
+        self.touching[i] = touching;
+        self.sink_rate_mps[i] = k.velocity_ned.z;
+        if !(k.normal > 0.0) {
+            self.anchor_ne_m[i] = p;
+            self.anchored[i] = true;
+            self.sliding[i] = false;
+            return;
+        }
+        let mut delta = match self.anchor_ne_m(i) {
+            Some(a) => [p[0] - a[0], p[1] - a[1]],
+            None => [0.0, 0.0],
+        };
+        let kt = c.tangential_stiffness_npm;
+        let n = k.normal;
+        let kinetic_max = c.dynamic_friction * n / kt;
+        let static_max = c.static_friction * n / kt;
+        match wheel_axes(c, cmd.steer[i], c_nb) {
+            None => {
+                let len = delta[0].hypot(delta[1]);
+                if !self.sliding[i] && len > static_max {
+                    self.sliding[i] = true;
+                }
+                if self.sliding[i] {
+                    if len > kinetic_max {
+                        let s = kinetic_max / len;
+                        delta = [delta[0] * s, delta[1] * s];
+                    }
+                    if v[0].hypot(v[1]) < STICK_SPEED_MPS {
+                        self.sliding[i] = false;
+                    }
+                }
+            }
+            Some((e_r, e_l)) => {
+                let mut d_l = dot2(delta, e_l);
+                if !self.sliding[i] && d_l.abs() > static_max {
+                    self.sliding[i] = true;
+                }
+                if self.sliding[i] {
+                    d_l = clamp_abs(d_l, kinetic_max);
+                    if dot2(v, e_l).abs() < STICK_SPEED_MPS {
+                        self.sliding[i] = false;
+                    }
+                }
+                let (mu_roll, _) = friction_coefficients(c, self.sliding[i], cmd.brake[i]);
+                let d_r = clamp_abs(dot2(delta, e_r), mu_roll * n / kt);
+                delta = [d_r * e_r[0] + d_l * e_l[0], d_r * e_r[1] + d_l * e_l[1]];
+            }
+        }
+        self.anchor_ne_m[i] = [p[0] - delta[0], p[1] - delta[1]];
+        self.anchored[i] = true;
     }
 }

@@ -185,7 +185,8 @@
 //! 3. After the step: `state.update(&model, &input(x_new), &cmd)`, then
 //!    `out = ground::forces(..)` at the new state (weight on wheels, logs) and
 //!    `model.impact(&out)`: on `Some(reason)` report `model.crash_message(&reason)` once and
-//!    hold the state.
+//!    hold the state. [`update_and_forces`] does the update and the forces in one pass
+//!    over the contacts, with the same result.
 //!
 //! `ContactInput` from the rigid-body state: the CG in local NED at home (the flat Earth's
 //! frame E, or `ned_from_home` of the WGS-84 position), the attitude body -> local NED,
@@ -224,7 +225,7 @@ mod report;
 mod rest;
 
 pub use config::{Contact, ContactConfig, ContactKind, GroundConfig, GroundModel};
-pub use contact::{ContactInfo, GroundOutput, forces, wrench};
+pub use contact::{ContactInfo, GroundOutput, forces, forces_into, update_and_forces, wrench};
 pub use crash::CrashReason;
 pub use friction::GroundState;
 pub use kinematics::{ContactInput, GroundCommands};
