@@ -343,7 +343,11 @@ impl Propulsor {
             Model::ElectricProp(e) => e.tau,
             Model::Jet(j) => j.tau,
         };
-        state.value = if tau > 0.0 {
+        state.value = if tau > 0.0 && state.value == target && target.is_finite() {
+            // at the target: (value - target) is +0, and so is its product with the
+            // decay factor, whatever that is
+            target + 0.0
+        } else if tau > 0.0 {
             target + (state.value - target) * (-dt_s / tau).exp()
         } else {
             target
