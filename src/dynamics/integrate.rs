@@ -47,7 +47,9 @@ impl Integrator {
         self.previous_derivative = None;
     }
 
-    /// Advance `x` at time `t` by `dt` with the derivative function `f(t, x)`.
+    /// Advance `x` at time `t` by `dt` with the derivative function `f(t, x)`. Inlined into
+    /// its caller, so that the derivative function can inline into the stages.
+    #[inline(always)]
     pub fn step<F>(&mut self, t: f64, x: &StateVector, dt: f64, mut f: F) -> StateVector
     where
         F: FnMut(f64, &StateVector) -> StateVector,

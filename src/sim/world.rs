@@ -160,7 +160,9 @@ pub struct World {
     /// input alone, so only the last one matters; applied when the ground is in reach).
     ground_pending: Option<RigidBodyState>,
     ground_cmd: GroundCommands,
-    /// The ground contact at the current state (what `ground_output` gives there).
+    /// The ground contact at the current state for the friction state, the pending update
+    /// and the ground commands of the last refresh (`aux_fx.ground_cmd`): what
+    /// [`crate::ground::forces`] gives there.
     ground_out: GroundOutput,
     /// Whether `ground_out`'s per-contact report is all defaults (out of reach it stays so).
     ground_out_clear: bool,
@@ -429,7 +431,7 @@ impl World {
         self.update_wind(t);
         let alpha_before = self.flow.alpha_rad;
 
-        let effectors = Effectors {
+        let mut effectors = Effectors {
             deflections: self.actuators.deflections(),
             propulsors: &self.propulsors,
             ground_state: &self.ground_state,
@@ -442,11 +444,23 @@ impl World {
         let mut integrator = self.integrator.clone();
         // Every method evaluates at x0 first, whose position the last refresh had: its
         // altitude and air are known (the attitude, normalised again by from_vector, and
-        // the wind, advanced since, are not).
+        // the wind, advanced since, are not). So is the ground's wrench there, found for
+        // the same friction state, if the ground commands are those it was found with and
+        // the state comes back from the vector bit for bit.
         let mut at_x0 = Some((self.flow.at.alt_m, self.flow.at.air));
+        // (Out of reach there is nothing to reuse: the wrench is zero at once.)
+        let reuse = !self.ground_out_clear
+            && same_bits(&self.ground_cmd.steer, &self.aux_fx.ground_cmd.steer)
+            && same_bits(&self.ground_cmd.brake, &self.aux_fx.ground_cmd.brake)
+            && same_bits(
+                RigidBodyState::from_vector(&x0).to_vector().as_slice(),
+                x0.as_slice(),
+            );
+        let mut ground_at_x0 = reuse.then_some(self.ground_out.wrench);
         let x1 = integrator.step(t, &x0, dt, |_, x| {
             let x = RigidBodyState::from_vector(x);
             let at = self.air_at_with(&x, at_x0.take());
+            effectors.ground_wrench = ground_at_x0.take();
             self.evaluate_in(&x, at, &effectors).derivative
         });
         let next = RigidBodyState::from_vector(&x1);
@@ -463,19 +477,15 @@ impl World {
         self.integrator = integrator;
         self.state = next;
 
-        if let Some(g) = &self.vehicle.ground {
-            if self.height_agl_m(&self.state) > self.ground_reach_m {
+        if self.vehicle.ground.is_some() && self.height_agl_m(&self.state) <= self.ground_reach_m {
+            self.update_ground_in_reach();
+            self.refresh_with_ground();
+        } else {
+            if self.vehicle.ground.is_some() {
                 self.ground_pending = Some(self.state);
-            } else {
-                if let Some(p) = self.ground_pending.take() {
-                    let earlier = self.contact_input(&p);
-                    self.ground_state.update(g, &earlier, &self.ground_cmd);
-                }
-                let input = self.contact_input(&self.state);
-                self.ground_state.update(g, &input, &self.ground_cmd);
             }
+            self.refresh();
         }
-        self.refresh();
         self.alpha_dot_rps = alpha_rate(alpha_before, self.flow.alpha_rad, self.flow.tas_mps, dt);
         if let Some(g) = &self.vehicle.ground
             && let Some(reason) = g.impact(&self.ground_out)
@@ -734,6 +744,12 @@ impl World {
             gravity_e,
         }
     }
+}
+
+/// Whether two slices hold the same numbers bit for bit (unlike `==`, which takes -0 for
+/// +0).
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// Air data for a vehicle without an aerodynamic model.

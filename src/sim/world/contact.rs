@@ -25,34 +25,59 @@ impl World {
         }
     }
 
-    /// Ground contact at a state; skipped (airborne, zero force) when the CG is higher above
-    /// the ground than any contact reaches, which is most of every flight.
-    pub(super) fn ground_output(
-        &self,
-        x: &RigidBodyState,
-        state: &GroundState,
-        cmd: &GroundCommands,
-    ) -> GroundOutput {
+    /// The ground contact at the current state into `ground_out`, in place, as
+    /// [`ground::forces`] gives it; skipped (airborne, zero force: the report cleared, the
+    /// height set) when the CG is higher above the ground than any contact reaches, which
+    /// is most of every flight.
+    pub(super) fn update_ground_out(&mut self) {
         let Some(g) = &self.vehicle.ground else {
-            return GroundOutput::default();
+            return; // the default, all the world's life
         };
-        let height = self.height_agl_m(x);
+        let height = self.height_agl_m(&self.state);
         if height > self.ground_reach_m {
-            return GroundOutput {
-                valid: true,
-                height_agl_m: height,
-                ..GroundOutput::default()
-            };
+            if !self.ground_out_clear {
+                self.ground_out = GroundOutput::default();
+                self.ground_out_clear = true;
+            }
+            self.ground_out.valid = true;
+            self.ground_out.height_agl_m = height;
+            return;
         }
-        let input = self.contact_input(x);
+        let input = self.contact_input(&self.state);
+        let cmd = &self.ground_cmd;
         match &self.ground_pending {
             Some(p) => {
-                let mut applied = *state;
+                let mut applied = self.ground_state;
                 applied.update(g, &self.contact_input(p), cmd);
-                ground::forces(g, &applied, &input, cmd)
+                ground::forces_into(g, &applied, &input, cmd, &mut self.ground_out);
             }
-            None => ground::forces(g, state, &input, cmd),
+            None => ground::forces_into(g, &self.ground_state, &input, cmd, &mut self.ground_out),
         }
+        self.ground_out_clear = false;
+    }
+
+    /// After a step reached `state` with the ground in reach: the friction state advanced
+    /// there (the pending update of the flight out of reach first) and the ground contact
+    /// there into `ground_out`, what [`GroundState::update`] followed by
+    /// [`World::update_ground_out`] give, in one pass over the contacts
+    /// ([`ground::update_and_forces`]).
+    pub(super) fn update_ground_in_reach(&mut self) {
+        let Some(g) = &self.vehicle.ground else {
+            return;
+        };
+        if let Some(p) = self.ground_pending.take() {
+            let earlier = self.contact_input(&p);
+            self.ground_state.update(g, &earlier, &self.ground_cmd);
+        }
+        let input = self.contact_input(&self.state);
+        ground::update_and_forces(
+            g,
+            &mut self.ground_state,
+            &input,
+            &self.ground_cmd,
+            &mut self.ground_out,
+        );
+        self.ground_out_clear = false;
     }
 
     /// Height of the CG above the ground plane through home, m: the contact input's

@@ -10,7 +10,7 @@ use super::{AirAt, Auxiliary, Effectors, World};
 use crate::aero::Deflections;
 use crate::dynamics::eom::{self, Wrench};
 use crate::frames::{Vec3, euler_from_quat};
-use crate::ground::{GroundCommands, GroundOutput};
+use crate::ground::GroundCommands;
 use crate::propulsion::PropulsorState;
 use crate::sensors::TrueState;
 use std::cell::OnceCell;
@@ -41,8 +41,16 @@ pub(super) struct AuxEffectors {
 
 impl World {
     /// After the state or the effectors changed: the flight condition at the current
-    /// state, the effectors its auxiliary outputs will see, and those outputs forgotten.
+    /// state, the ground contact there, the effectors its auxiliary outputs will see, and
+    /// those outputs forgotten.
     pub(super) fn refresh(&mut self) {
+        self.update_ground_out();
+        self.refresh_with_ground();
+    }
+
+    /// [`World::refresh`] when `ground_out` already holds the ground contact at the current
+    /// state (a step that advanced the friction state found it in the same pass).
+    pub(super) fn refresh_with_ground(&mut self) {
         let x = &self.state;
         let at = self.air_at(x);
         // As aero::air_data and euler_from_quat, without the angles the step does not use.
@@ -57,7 +65,6 @@ impl World {
             tas_mps,
             heading_rad,
         };
-        self.update_ground_out();
         let launch_force_b = self.launch_force_b();
         let fx = &mut self.aux_fx;
         fx.deflections = self.actuators.deflections();
@@ -67,27 +74,6 @@ impl World {
         fx.launch_force_b = launch_force_b;
         fx.held = self.held;
         self.aux = OnceCell::new();
-    }
-
-    /// The ground contact at the current state into `ground_out`, as
-    /// [`World::ground_output`] gives it, in place: out of reach only the height changes,
-    /// the per-contact report stays cleared.
-    fn update_ground_out(&mut self) {
-        if self.vehicle.ground.is_none() {
-            return; // the default, as ground_output gives
-        }
-        let height = self.height_agl_m(&self.state);
-        if height > self.ground_reach_m {
-            if !self.ground_out_clear {
-                self.ground_out = GroundOutput::default();
-                self.ground_out_clear = true;
-            }
-            self.ground_out.valid = true;
-            self.ground_out.height_agl_m = height;
-        } else {
-            self.ground_out = self.ground_output(&self.state, &self.ground_state, &self.ground_cmd);
-            self.ground_out_clear = false;
-        }
     }
 
     /// The derived quantities at the current state evaluated afresh: what [`World::aux`]
