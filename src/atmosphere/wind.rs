@@ -278,6 +278,11 @@ impl Wind {
         }
     }
 
+    /// Whether [`Wind::update`] reads [`WindInput::heading_rad`]: only the turbulence does.
+    pub fn uses_heading(&self) -> bool {
+        self.turbulence.is_some()
+    }
+
     /// Advance the stochastic and time-dependent parts by one step.
     pub fn update(&mut self, input: &WindInput) {
         if let Some(g) = &mut self.gust {

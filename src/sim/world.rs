@@ -15,9 +15,12 @@
 //!    environment at the vehicle (US-1976 air at its altitude, wind, gravity) and the forces
 //!    and moments (aerodynamics, propulsion, ground contact) are recomputed from the stage
 //!    state, with the surfaces, motor speeds and ground friction state held over the step;
-//! 4. the ground friction state advances, crashes are detected;
-//! 5. the flight condition at the new state (air, wind, air velocity, angle of attack,
-//!    airspeed, heading, ground contact) is evaluated for the next step; the auxiliary
+//! 4. the ground friction state advances (with the ground contact at the new state, in the
+//!    same pass over the contacts), crashes are detected;
+//! 5. the flight condition at the new state (air, wind, air velocity, airspeed, the angle
+//!    of attack where an aerodynamic model reads its rate, ground contact) is evaluated for
+//!    the next step (the heading when the turbulence reads it, as the next step starts;
+//!    the state has not moved since); the auxiliary
 //!    outputs (air data, forces, specific force, Euler angles, geodetic position: what
 //!    sensors, links and logs read) are evaluated from the same state and effectors when
 //!    first read ([`World::aux`]), so a run that reads them at 10 Hz does not pay for them
@@ -245,7 +248,6 @@ impl World {
                 },
                 alpha_rad: 0.0,
                 tas_mps: 0.0,
-                heading_rad: 0.0,
             },
             aux_fx,
             aux: OnceCell::new(),
@@ -581,7 +583,12 @@ impl World {
             alt_agl_m: self.env.earth.altitude(&self.state.position_e)
                 - self.env.earth.home().alt_m,
             airspeed_mps: self.flow.tas_mps,
-            heading_rad: self.flow.heading_rad,
+            // read by the turbulence alone
+            heading_rad: if self.env.wind.uses_heading() {
+                self.heading_rad()
+            } else {
+                0.0
+            },
         });
     }
 

@@ -20,9 +20,10 @@ use std::cell::OnceCell;
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Flow {
     pub(super) at: AirAt,
+    /// Angle of attack, rad (as [`crate::aero::air_data`]); 0 without an aerodynamic
+    /// model, the only reader of its rate.
     pub(super) alpha_rad: f64,
     pub(super) tas_mps: f64,
-    pub(super) heading_rad: f64,
 }
 
 /// The effectors as the auxiliary outputs of the current state see them (as they were when
@@ -53,17 +54,18 @@ impl World {
     pub(super) fn refresh_with_ground(&mut self) {
         let x = &self.state;
         let at = self.air_at(x);
-        // As aero::air_data and euler_from_quat, without the angles the step does not use.
-        let alpha_rad = at.v_air_b.z.atan2(at.v_air_b.x);
+        // As aero::air_data, without the angle the step does not use; alpha only where an
+        // aerodynamic model reads its rate.
+        let alpha_rad = if self.vehicle.aero.is_some() {
+            at.v_air_b.z.atan2(at.v_air_b.x)
+        } else {
+            0.0
+        };
         let tas_mps = at.v_air_b.norm();
-        let q = self.env.earth.ned_from_e(&x.position_e) * x.attitude;
-        let (w, i, j, k) = (q.w, q.i, q.j, q.k);
-        let heading_rad = (2.0 * (w * k + i * j)).atan2(1.0 - 2.0 * (j * j + k * k));
         self.flow = Flow {
             at,
             alpha_rad,
             tas_mps,
-            heading_rad,
         };
         let launch_force_b = self.launch_force_b();
         let fx = &mut self.aux_fx;
@@ -74,6 +76,15 @@ impl World {
         fx.launch_force_b = launch_force_b;
         fx.held = self.held;
         self.aux = OnceCell::new();
+    }
+
+    /// The heading (yaw psi of the attitude to local NED) at the current state, rad, as
+    /// [`euler_from_quat`] gives it.
+    pub(super) fn heading_rad(&self) -> f64 {
+        let x = &self.state;
+        let q = self.env.earth.ned_from_e(&x.position_e) * x.attitude;
+        let (w, i, j, k) = (q.w, q.i, q.j, q.k);
+        (2.0 * (w * k + i * j)).atan2(1.0 - 2.0 * (j * j + k * k))
     }
 
     /// The derived quantities at the current state evaluated afresh: what [`World::aux`]
