@@ -127,6 +127,7 @@ struct Evaluation {
     air: AirState,
     air_velocity_b: Vec3,
     wind_ned: Vec3,
+    /// The aerodynamic model's output; the default without a model.
     aero: AeroOutput,
     gravity_e: Vec3,
 }
@@ -709,7 +710,8 @@ impl World {
                 };
                 out
             }
-            None => air_data_only(&v_air_b, &air),
+            // the air data of a vehicle without a model are for the auxiliary outputs alone
+            None => AeroOutput::default(),
         };
 
         let prop_input = PropulsionInput {
@@ -760,7 +762,7 @@ fn same_bits(a: &[f64], b: &[f64]) -> bool {
 }
 
 /// Air data for a vehicle without an aerodynamic model.
-fn air_data_only(v_air_b: &Vec3, air: &AirState) -> AeroOutput {
+pub(super) fn air_data_only(v_air_b: &Vec3, air: &AirState) -> AeroOutput {
     let (alpha, beta, v) = aero::air_data(v_air_b);
     AeroOutput {
         alpha_rad: alpha,

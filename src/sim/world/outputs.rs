@@ -6,7 +6,7 @@
 //! [`crate::propulsion`], [`crate::sensors`] and the rest of the world ([`super`]); nothing
 //! above the simulation.
 
-use super::{AirAt, Auxiliary, Effectors, World};
+use super::{AirAt, Auxiliary, Effectors, World, air_data_only};
 use crate::aero::Deflections;
 use crate::dynamics::eom::{self, Wrench};
 use crate::frames::{Vec3, euler_from_quat};
@@ -141,7 +141,10 @@ impl World {
             air_velocity_b: ev.air_velocity_b,
             air: ev.air,
             wind_ned_mps: ev.wind_ned,
-            aero: ev.aero,
+            aero: match &self.vehicle.aero {
+                Some(_) => ev.aero,
+                None => air_data_only(&ev.air_velocity_b, &ev.air),
+            },
             gravity_mps2: ev.gravity_e.norm(),
             ground: self.ground_out,
         }
