@@ -13,6 +13,8 @@ pub struct FlatEarth {
     home_ecef: Vec3,
     ned_from_ecef: Quat,
     gravity: FlatGravity,
+    /// Normal gravity at home's latitude (used with [`FlatGravity::Normal`]).
+    normal: wgs84::NormalGravity,
 }
 
 impl FlatEarth {
@@ -22,6 +24,7 @@ impl FlatEarth {
             home_ecef: wgs84::geodetic_to_ecef(&home),
             ned_from_ecef: wgs84::ned_from_ecef(&home),
             gravity,
+            normal: wgs84::NormalGravity::at_latitude(home.lat_rad),
         }
     }
 
@@ -34,9 +37,7 @@ impl FlatEarth {
     pub fn gravity_ned(&self, r_ned: &Vec3) -> Vec3 {
         let g = match self.gravity {
             FlatGravity::Constant => crate::units::G0_MPS2,
-            FlatGravity::Normal => {
-                wgs84::normal_gravity(self.home.lat_rad, self.home.alt_m - r_ned.z)
-            }
+            FlatGravity::Normal => self.normal.at_height(self.home.alt_m - r_ned.z),
         };
         Vec3::new(0.0, 0.0, g)
     }

@@ -92,12 +92,38 @@ pub fn gravity_j2(r: &Vec3) -> Vec3 {
 /// height: Somigliana's formula with the second-order free-air correction (TR8350.2 eq. 4-1
 /// and 4-3).
 pub fn normal_gravity(lat_rad: f64, alt_m: f64) -> f64 {
-    const GAMMA_E: f64 = 9.780_325_335_9;
-    const K: f64 = 0.001_931_852_652_41;
-    const M: f64 = 0.003_449_786_506_84;
-    let s2 = lat_rad.sin().powi(2);
-    let g0 = GAMMA_E * (1.0 + K * s2) / (1.0 - E2 * s2).sqrt();
-    g0 * (1.0 - 2.0 / A * (1.0 + F + M - 2.0 * F * s2) * alt_m + 3.0 * alt_m * alt_m / (A * A))
+    NormalGravity::at_latitude(lat_rad).at_height(alt_m)
+}
+
+/// [`normal_gravity`] at one latitude, its latitude terms computed once: Somigliana's
+/// `g0 = gamma_e (1 + k s^2) / sqrt(1 - e^2 s^2)` (s = sin lat) and the free-air factor
+/// `c = 1 + f + m - 2 f s^2`, so that `g(h) = g0 (1 - 2 c h / a + 3 h^2 / a^2)`
+/// (TR8350.2 eq. 4-1 and 4-3), the same operations as [`normal_gravity`] in the same
+/// order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NormalGravity {
+    g0: f64,
+    c: f64,
+}
+
+impl NormalGravity {
+    /// The latitude terms at `lat_rad`.
+    pub fn at_latitude(lat_rad: f64) -> Self {
+        const GAMMA_E: f64 = 9.780_325_335_9;
+        const K: f64 = 0.001_931_852_652_41;
+        const M: f64 = 0.003_449_786_506_84;
+        let s2 = lat_rad.sin().powi(2);
+        NormalGravity {
+            g0: GAMMA_E * (1.0 + K * s2) / (1.0 - E2 * s2).sqrt(),
+            c: 1.0 + F + M - 2.0 * F * s2,
+        }
+    }
+
+    /// Normal gravity at the height `alt_m` above the ellipsoid, m/s^2.
+    #[inline]
+    pub fn at_height(&self, alt_m: f64) -> f64 {
+        self.g0 * (1.0 - 2.0 / A * self.c * alt_m + 3.0 * alt_m * alt_m / (A * A))
+    }
 }
 
 /// The WGS-84 Earth model: frame E = ECEF.
