@@ -560,7 +560,16 @@ pub fn air_data(v_air_b: &Vec3) -> (f64, f64, f64) {
 /// Aerodynamic force and moment about the CG, body axes (see the module docs for the
 /// equations). Pure; no allocation; finite for every finite input, zero at V = 0.
 pub fn forces(model: &AeroModel, input: &AeroInput) -> AeroOutput {
-    let (alpha, beta, v) = air_data(&input.v_air_b);
+    forces_with_air_data(model, input, air_data(&input.v_air_b))
+}
+
+/// [`forces`] with the air data `(alpha, beta, V)` of `input.v_air_b` ([`air_data`])
+/// already known.
+pub fn forces_with_air_data(
+    model: &AeroModel,
+    input: &AeroInput,
+    (alpha, beta, v): (f64, f64, f64),
+) -> AeroOutput {
     let rho = input.density_kgpm3;
     let qbar = 0.5 * rho * v * v;
     // qbar (w l / 2V) = rho V w l / 4: the rate terms without a division by V.

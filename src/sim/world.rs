@@ -117,6 +117,9 @@ struct AirAt {
     omega_ie_e: Vec3,
     omega_earth_b: Vec3,
     v_air_b: Vec3,
+    /// The air data `(alpha, beta, V)` of `v_air_b` ([`aero::air_data`]) where already
+    /// found.
+    air_data: Option<(f64, f64, f64)>,
 }
 
 /// What one derivative evaluation found besides the derivative.
@@ -246,6 +249,7 @@ impl World {
                     omega_ie_e: Vec3::zeros(),
                     omega_earth_b: Vec3::zeros(),
                     v_air_b: Vec3::zeros(),
+                    air_data: None,
                 },
                 alpha_rad: 0.0,
                 tas_mps: 0.0,
@@ -450,7 +454,7 @@ impl World {
         // the wind, advanced since, are not). So is the ground's wrench there, found for
         // the same friction state, if the ground commands are those it was found with and
         // the state comes back from the vector bit for bit.
-        let mut at_x0 = Some((self.flow.at.alt_m, self.flow.at.air));
+        let mut at_x0 = Some(&self.flow.at);
         // (Out of reach there is nothing to reuse: the wrench is zero at once.)
         let reuse = !self.ground_out_clear
             && same_bits(&self.ground_cmd.steer, &self.aux_fx.ground_cmd.steer)
@@ -643,13 +647,18 @@ impl World {
         self.air_at_with(x, None)
     }
 
-    /// As [`World::air_at`], with the altitude and still air at `x`'s position if known.
-    fn air_at_with(&self, x: &RigidBodyState, known: Option<(f64, AirState)>) -> AirAt {
+    /// As [`World::air_at`], given the air `known` at `x`'s position (its altitude and
+    /// still air are taken, and its air data where the air velocity comes out the same bit
+    /// for bit).
+    fn air_at_with(&self, x: &RigidBodyState, known: Option<&AirAt>) -> AirAt {
         let earth = &self.env.earth;
-        let (alt, air) = known.unwrap_or_else(|| {
-            let alt = earth.altitude(&x.position_e);
-            (alt, atmosphere::us1976(alt, self.env.atmosphere.delta_t_k))
-        });
+        let (alt, air) = match known {
+            Some(k) => (k.alt_m, k.air),
+            None => {
+                let alt = earth.altitude(&x.position_e);
+                (alt, atmosphere::us1976(alt, self.env.atmosphere.delta_t_k))
+            }
+        };
         let wind_ned = self.env.wind.wind_ned(alt - earth.home().alt_m);
         let omega_ie_e = earth.omega_ie_e();
         let omega_ie_b = x.attitude.inverse_transform_vector(&omega_ie_e);
@@ -663,13 +672,19 @@ impl World {
                 .inverse_transform_vector(&wind_ned);
             x.attitude.inverse_transform_vector(&wind_e)
         };
+        let v_air_b = x.velocity_b - wind_b;
+        let air_data = known.and_then(|k| {
+            k.air_data
+                .filter(|_| same_bits(k.v_air_b.as_slice(), v_air_b.as_slice()))
+        });
         AirAt {
             alt_m: alt,
             air,
             wind_ned,
             omega_ie_e,
             omega_earth_b,
-            v_air_b: x.velocity_b - wind_b,
+            v_air_b,
+            air_data,
         }
     }
 
@@ -688,12 +703,13 @@ impl World {
             omega_ie_e,
             omega_earth_b,
             v_air_b,
+            air_data,
         } = at;
 
         let mut wrench = Wrench::default();
         let aero_out = match &self.vehicle.aero {
             Some(model) => {
-                let out = aero::forces(
+                let out = aero::forces_with_air_data(
                     model,
                     &AeroInput {
                         v_air_b,
@@ -703,6 +719,7 @@ impl World {
                         speed_of_sound_mps: air.speed_of_sound_mps,
                         deflections: fx.deflections,
                     },
+                    air_data.unwrap_or_else(|| aero::air_data(&v_air_b)),
                 );
                 wrench += Wrench {
                     force_b: out.force_b,

@@ -53,15 +53,17 @@ impl World {
     /// state (a step that advanced the friction state found it in the same pass).
     pub(super) fn refresh_with_ground(&mut self) {
         let x = &self.state;
-        let at = self.air_at(x);
-        // As aero::air_data, without the angle the step does not use; alpha only where an
-        // aerodynamic model reads its rate.
-        let alpha_rad = if self.vehicle.aero.is_some() {
-            at.v_air_b.z.atan2(at.v_air_b.x)
+        let mut at = self.air_at(x);
+        // The air data: for an aerodynamic model, which reads alpha's rate, in full (its
+        // first evaluation of the next step, at this air velocity in still air, takes them);
+        // without one the airspeed alone.
+        let (alpha_rad, tas_mps) = if self.vehicle.aero.is_some() {
+            let (alpha, beta, v) = crate::aero::air_data(&at.v_air_b);
+            at.air_data = Some((alpha, beta, v));
+            (alpha, v)
         } else {
-            0.0
+            (0.0, at.v_air_b.norm())
         };
-        let tas_mps = at.v_air_b.norm();
         self.flow = Flow {
             at,
             alpha_rad,
