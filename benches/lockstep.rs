@@ -1,27 +1,63 @@
-//! The PX4 lockstep cycle over loopback TCP, next to what the sockets alone cost.
+//! The lockstep cycle over loopback, and the plant's own share of it: what a cycle costs
+//! beyond the sockets.
 //!
-//! * `plant_cycle_tcp`: a client that plays an instant PX4 (answers each HIL_SENSOR with a
-//!   HIL_ACTUATOR_CONTROLS at once) against a plant started with `sixdof::link::spawn`
-//!   (`--speed max`, quadx, disarmed on the ground). One iteration = one lockstep step:
-//!   actuators out, the plant decodes them, steps the physics, encodes and sends
-//!   HIL_SENSOR (+ HIL_GPS at 10 Hz), the client decodes it.
-//! * `raw_pingpong_tcp`: the same message sizes (93 B out, 74 B back) echoed by a bare
-//!   blocking TCP thread with TCP_NODELAY: the floor the sockets set.
-//! * `world_step`: the physics step alone, in-process.
+//! Two instant autopilots play against plants started with `sixdof::link::spawn` (`--speed
+//! max`, quadx, disarmed on the ground): a PX4 over TCP, answering each HIL_SENSOR with a
+//! HIL_ACTUATOR_CONTROLS at once (the plant decodes it, steps the physics with the sensors,
+//! encodes HIL_SENSOR and every 25th step HIL_GPS), and an ArduPilot over UDP, answering
+//! each JSON line with the next servo packet. Beside each, a bare echo thread on the same
+//! kind of socket (TCP_NODELAY on TCP) trades messages of the sizes the plant's link
+//! trades: the floor the sockets set.
 //!
-//! The plant cycle minus the ping-pong is what the plant adds (codec, tokio, physics).
+//! The loopback's cost moves with the machine's load by more than the plant's share (a
+//! figure from two separate runs is the difference of two noisy numbers), so the two are
+//! measured interleaved: in each round one batch of plant cycles and one batch of raw
+//! ping-pongs run back to back, in alternating order, and the round's plant share is the
+//! difference of the two batch means. The figures are medians over the rounds, with a
+//! distribution-free 95 % confidence interval of the median (the order statistics at
+//! n/2 -+ 1.96 sqrt(n)/2, the binomial's normal approximation). Nothing is pinned to a core.
+//!
+//! The wall-clock share also holds the wake-ups of the threads, which depend on where the
+//! scheduler puts them (a plant thread on a core that went idle between cycles waits for it
+//! to wake; on a virtual machine that is a hypervisor round trip) and can differ between
+//! runs by more than the plant's own work. So the same rounds also give the CPU time the
+//! serving thread (the plant's, the echo's) spent per cycle, from Linux's per-thread
+//! `schedstat`, kernel time (the sockets) included: their difference is what the plant
+//! costs in CPU, whatever the wake-ups.
+//!
+//! In-process, without sockets, the same way (median of batch means): the plant's own work
+//! of one cycle as the link host does it (decode, step, encode), and the physics step
+//! alone.
+//!
 //! Run: `cargo bench --bench lockstep`.
 
-use criterion::{Criterion, criterion_group, criterion_main};
 use mavlink::dialects::common::{
     HIL_ACTUATOR_CONTROLS_DATA, HilActuatorControlsFlags, MavMessage, MavModeFlag,
 };
+use sixdof::link::ardupilot::{ArduPilotLink, ServoPacket};
 use sixdof::link::codec::{Encoder, StreamDecoder};
-use sixdof::link::{self, RunConfig, Speed};
+use sixdof::link::host::{Host, HostConfig, Outbox};
+use sixdof::link::px4::Px4Tcp;
+use sixdof::link::{self, LinkKind, PlantHandle, RunConfig, Speed};
 use std::collections::VecDeque;
+use std::hint::black_box;
 use std::io::{Read, Write};
-use std::net::{TcpListener, TcpStream};
-use std::time::Duration;
+use std::net::{SocketAddr, TcpListener, TcpStream, UdpSocket};
+use std::time::{Duration, Instant};
+
+/// Interleaved rounds, and cycles in each batch of a round.
+const ROUNDS: usize = 300;
+const BATCH: usize = 100;
+/// Cycles before the measurement (connections, caches, the plant's first steps).
+const WARM_UP: usize = 2000;
+/// PX4 instance (TCP port 4560 + N) and ArduPilot instance (UDP port 9002 + 10 N) of the
+/// bench's plants.
+const PX4_INSTANCE: u16 = 60;
+const ARDUPILOT_INSTANCE: u16 = 61;
+/// ArduPilot's physics rate in the servo packets: the plant's 250 Hz.
+const ARDUPILOT_RATE_HZ: u16 = 250;
+/// Step of the in-process cycles, the plant's 250 Hz.
+const DT: Duration = Duration::from_millis(4);
 
 fn actuators(time_usec: u64) -> MavMessage {
     MavMessage::HIL_ACTUATOR_CONTROLS(HIL_ACTUATOR_CONTROLS_DATA {
@@ -32,16 +68,40 @@ fn actuators(time_usec: u64) -> MavMessage {
     })
 }
 
-struct Client {
+/// An instant PX4 on the plant's TCP port.
+struct Px4Client {
     stream: TcpStream,
     decoder: StreamDecoder,
     inbox: VecDeque<MavMessage>,
     encoder: Encoder,
     buf: Vec<u8>,
     out: Vec<u8>,
+    /// The last HIL_SENSOR's time, what the next actuator frame answers.
+    t_us: u64,
+    /// Bytes read from the plant, and bytes written to it.
+    read: u64,
+    written: u64,
 }
 
-impl Client {
+impl Px4Client {
+    fn connect(plant: &PlantHandle) -> Px4Client {
+        let stream = TcpStream::connect(plant.endpoints.px4_local).expect("the PX4 port");
+        stream.set_nodelay(true).unwrap();
+        let mut c = Px4Client {
+            stream,
+            decoder: StreamDecoder::new(),
+            inbox: VecDeque::new(),
+            encoder: Encoder::new(1, 1),
+            buf: vec![0; 65536],
+            out: Vec::with_capacity(128),
+            t_us: 0,
+            read: 0,
+            written: 0,
+        };
+        c.t_us = c.sensor();
+        c
+    }
+
     /// Block until the next HIL_SENSOR; its time_usec.
     fn sensor(&mut self) -> u64 {
         loop {
@@ -52,88 +112,445 @@ impl Client {
             }
             let n = self.stream.read(&mut self.buf).expect("plant alive");
             assert!(n > 0, "plant closed");
+            self.read += n as u64;
             let inbox = &mut self.inbox;
             self.decoder.push(&self.buf[..n], |_, m| inbox.push_back(m));
         }
     }
 
-    fn answer(&mut self, t: u64) {
+    /// One lockstep cycle: the actuators answering the last sensor message, the next one.
+    fn cycle(&mut self) {
         self.out.clear();
-        self.encoder.encode(&actuators(t), &mut self.out);
+        self.encoder.encode(&actuators(self.t_us), &mut self.out);
         self.stream.write_all(&self.out).unwrap();
+        self.written += self.out.len() as u64;
+        self.t_us = self.sensor();
     }
 }
 
-fn lockstep(c: &mut Criterion) {
-    let mut g = c.benchmark_group("lockstep");
-    g.measurement_time(Duration::from_secs(5));
+/// An instant ArduPilot on the plant's UDP port.
+struct ArduPilotClient {
+    socket: UdpSocket,
+    plant: SocketAddr,
+    frame_count: u32,
+    packet: Vec<u8>,
+    buf: Vec<u8>,
+    read: u64,
+    written: u64,
+}
 
-    // the plant with an instant echo client
+impl ArduPilotClient {
+    fn connect(plant: &PlantHandle) -> ArduPilotClient {
+        let socket = UdpSocket::bind("127.0.0.1:0").expect("an ephemeral port");
+        socket
+            .set_read_timeout(Some(Duration::from_secs(5)))
+            .unwrap();
+        ArduPilotClient {
+            socket,
+            plant: plant.endpoints.px4_local,
+            frame_count: 0,
+            packet: Vec::with_capacity(128),
+            buf: vec![0; 65536],
+            read: 0,
+            written: 0,
+        }
+    }
+
+    /// One frame: the next servo packet (disarmed ArduCopter: every motor at 1000 us), the
+    /// JSON line it answers.
+    fn cycle(&mut self) {
+        self.packet.clear();
+        ServoPacket::new(ARDUPILOT_RATE_HZ, self.frame_count, &[1000; 4]).encode(&mut self.packet);
+        self.frame_count += 1;
+        self.socket.send_to(&self.packet, self.plant).unwrap();
+        self.written += self.packet.len() as u64;
+        let (n, _) = self
+            .socket
+            .recv_from(&mut self.buf)
+            .expect("a reply within 5 s");
+        assert!(
+            self.buf[..n].starts_with(b"\n{\"timestamp\":"),
+            "a JSON line"
+        );
+        self.read += n as u64;
+    }
+}
+
+/// The name of the bench's echo threads.
+const ECHO_THREAD: &str = "lockstep-echo";
+
+/// A bare TCP echo thread: `len_in` bytes in, `len_out` back, until the client closes.
+fn tcp_echo(len_in: usize, len_out: usize) -> (TcpStream, std::thread::JoinHandle<()>) {
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = listener.local_addr().unwrap();
+    let echo = std::thread::Builder::new()
+        .name(ECHO_THREAD.into())
+        .spawn(move || {
+            let (mut s, _) = listener.accept().unwrap();
+            s.set_nodelay(true).unwrap();
+            let mut inb = vec![0u8; len_in];
+            let reply = vec![0u8; len_out];
+            while s.read_exact(&mut inb).is_ok() {
+                if s.write_all(&reply).is_err() {
+                    break;
+                }
+            }
+        });
+    let echo = echo.unwrap();
+    let s = TcpStream::connect(addr).unwrap();
+    s.set_nodelay(true).unwrap();
+    (s, echo)
+}
+
+/// A bare UDP echo thread: each datagram answered with `len_out` bytes, until an empty one.
+fn udp_echo(len_out: usize) -> (UdpSocket, std::thread::JoinHandle<()>) {
+    let server = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let addr = server.local_addr().unwrap();
+    let echo = std::thread::Builder::new()
+        .name(ECHO_THREAD.into())
+        .spawn(move || {
+            let mut inb = vec![0u8; 65536];
+            let reply = vec![b' '; len_out];
+            while let Ok((n, from)) = server.recv_from(&mut inb) {
+                if n == 0 || server.send_to(&reply, from).is_err() {
+                    break;
+                }
+            }
+        });
+    let echo = echo.unwrap();
+    let s = UdpSocket::bind("127.0.0.1:0").unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+    s.connect(addr).unwrap();
+    (s, echo)
+}
+
+/// Mean time of one call of `f` over `n` calls, us.
+fn batch_us(n: usize, f: &mut dyn FnMut()) -> f64 {
+    let t = Instant::now();
+    for _ in 0..n {
+        f();
+    }
+    t.elapsed().as_secs_f64() * 1e6 / n as f64
+}
+
+/// CPU time a thread of this process named `name` has spent on a CPU, ns (the first
+/// field of Linux's `/proc/self/task/TID/schedstat`); None where that is not available.
+fn thread_cpu_ns(name: &str) -> Option<u64> {
+    for entry in std::fs::read_dir("/proc/self/task").ok()? {
+        let path = entry.ok()?.path();
+        if std::fs::read_to_string(path.join("comm")).ok()?.trim() == name {
+            let stat = std::fs::read_to_string(path.join("schedstat")).ok()?;
+            return stat.split_whitespace().next()?.parse().ok();
+        }
+    }
+    None
+}
+
+/// One side of a round: the cycle, and the name of the thread that serves it.
+struct Side<'a> {
+    cycle: &'a mut dyn FnMut(),
+    thread: String,
+}
+
+/// What one round measured, us per cycle: wall time of the plant's and the raw batch, and
+/// the CPU time of their serving threads (None where not available).
+#[derive(Clone, Copy)]
+struct Round {
+    plant: f64,
+    raw: f64,
+    plant_cpu: Option<f64>,
+    raw_cpu: Option<f64>,
+}
+
+/// A batch of `side`: wall and serving-thread CPU time per cycle, us.
+fn side_batch(side: &mut Side) -> (f64, Option<f64>) {
+    let before = thread_cpu_ns(&side.thread);
+    let wall = batch_us(BATCH, side.cycle);
+    let cpu = before
+        .zip(thread_cpu_ns(&side.thread))
+        .map(|(a, b)| (b - a) as f64 / 1e3 / BATCH as f64);
+    (wall, cpu)
+}
+
+/// `ROUNDS` rounds of a batch of `plant` and a batch of `raw` back to back, the order
+/// alternating.
+fn interleaved(mut plant: Side, mut raw: Side) -> Vec<Round> {
+    (0..ROUNDS)
+        .map(|r| {
+            let ((p, p_cpu), (q, q_cpu)) = if r % 2 == 0 {
+                let p = side_batch(&mut plant);
+                (p, side_batch(&mut raw))
+            } else {
+                let q = side_batch(&mut raw);
+                (side_batch(&mut plant), q)
+            };
+            Round {
+                plant: p,
+                raw: q,
+                plant_cpu: p_cpu,
+                raw_cpu: q_cpu,
+            }
+        })
+        .collect()
+}
+
+/// Median and distribution-free 95 % confidence interval of the median (module
+/// documentation).
+#[derive(Clone, Copy)]
+struct Estimate {
+    median: f64,
+    lo: f64,
+    hi: f64,
+}
+
+fn estimate(values: impl IntoIterator<Item = f64>) -> Estimate {
+    let mut v: Vec<f64> = values.into_iter().collect();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let half_width = 1.96 * (n as f64).sqrt() / 2.0;
+    let lo = ((n as f64 / 2.0 - half_width).floor().max(0.0)) as usize;
+    let hi = ((n as f64 / 2.0 + half_width).ceil() as usize).min(n - 1);
+    let median = if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    };
+    Estimate {
+        median,
+        lo: v[lo],
+        hi: v[hi],
+    }
+}
+
+impl std::fmt::Display for Estimate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = format!("{:.2} [{:.2}, {:.2}]", self.median, self.lo, self.hi);
+        f.pad(&s)
+    }
+}
+
+/// The three figures of a link in wall time: total cycle, raw ping-pong, plant share
+/// (paired by round); and in CPU time of the serving threads.
+fn report(name: &str, rounds: &[Round]) -> String {
+    let total = estimate(rounds.iter().map(|r| r.plant));
+    let raw = estimate(rounds.iter().map(|r| r.raw));
+    let share = estimate(rounds.iter().map(|r| r.plant - r.raw));
+    println!("  {name:<22} {total:<22} {raw:<22} {share}");
+    let cpu: Option<Vec<(f64, f64)>> = rounds.iter().map(|r| r.plant_cpu.zip(r.raw_cpu)).collect();
+    match cpu {
+        Some(c) if !c.is_empty() => {
+            let plant = estimate(c.iter().map(|c| c.0));
+            let raw = estimate(c.iter().map(|c| c.1));
+            let share = estimate(c.iter().map(|c| c.0 - c.1));
+            format!("  {name:<22} {plant:<22} {raw:<22} {share}")
+        }
+        _ => format!("  {name:<22} (no per-thread CPU time on this system)"),
+    }
+}
+
+/// Cycles of the PX4 TCP plant against its raw ping-pong.
+fn px4_tcp() -> Vec<Round> {
     let plant = link::spawn(RunConfig {
-        instance: 60,
+        instance: PX4_INSTANCE,
         speed: Speed::Max,
         status_line: false,
         ..RunConfig::default()
     })
-    .expect("plant");
-    let stream = TcpStream::connect(plant.endpoints.px4_local).unwrap();
-    stream.set_nodelay(true).unwrap();
-    let mut client = Client {
-        stream,
-        decoder: StreamDecoder::new(),
-        inbox: VecDeque::new(),
-        encoder: Encoder::new(1, 1),
-        buf: vec![0; 65536],
-        out: Vec::with_capacity(128),
+    .expect("the PX4 plant");
+    let mut client = Px4Client::connect(&plant);
+    for _ in 0..WARM_UP {
+        client.cycle();
+    }
+    // the raw ping-pong trades what a mean cycle trades
+    let len_in = (client.written as usize).div_ceil(WARM_UP);
+    let len_out = (client.read as usize).div_ceil(WARM_UP);
+    let (mut s, echo) = tcp_echo(len_in, len_out);
+    let msg = vec![0u8; len_in];
+    let mut back = vec![0u8; len_out];
+    let mut raw = || {
+        s.write_all(&msg).unwrap();
+        s.read_exact(&mut back).unwrap();
     };
-    let mut t = client.sensor();
-    g.bench_function("plant_cycle_tcp", |b| {
-        b.iter(|| {
-            client.answer(t);
-            t = client.sensor();
-        })
-    });
-    let stats = plant.stop().unwrap();
-    eprintln!(
-        "plant: {} lockstep steps, {} timeouts, {} stale",
-        stats.px4().counters.lockstep_steps,
-        stats.px4().counters.lockstep_timeouts,
-        stats.px4().counters.stale_actuators
+    for _ in 0..WARM_UP {
+        raw();
+    }
+    let rounds = interleaved(
+        Side {
+            cycle: &mut || client.cycle(),
+            thread: format!("sixdof-plant-{PX4_INSTANCE}"),
+        },
+        Side {
+            cycle: &mut raw,
+            thread: ECHO_THREAD.into(),
+        },
     );
-
-    // raw loopback ping-pong with the same sizes
-    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
-    let addr = listener.local_addr().unwrap();
-    let echo = std::thread::spawn(move || {
-        let (mut s, _) = listener.accept().unwrap();
-        s.set_nodelay(true).unwrap();
-        let mut inb = [0u8; 93];
-        let reply = [0u8; 74];
-        while s.read_exact(&mut inb).is_ok() {
-            if s.write_all(&reply).is_err() {
-                break;
-            }
-        }
-    });
-    let mut s = TcpStream::connect(addr).unwrap();
-    s.set_nodelay(true).unwrap();
-    let msg = [0u8; 93];
-    let mut back = [0u8; 74];
-    g.bench_function("raw_pingpong_tcp", |b| {
-        b.iter(|| {
-            s.write_all(&msg).unwrap();
-            s.read_exact(&mut back).unwrap();
-        })
-    });
     drop(s);
     echo.join().unwrap();
-
-    // the physics step alone
-    let mut world = link::world_for(&RunConfig::default()).unwrap();
-    let channels = [0.0; 16];
-    g.bench_function("world_step", |b| b.iter(|| world.step(&channels, false)));
-    g.finish();
+    let stats = plant.stop().unwrap();
+    let c = stats.px4().counters;
+    eprintln!(
+        "PX4 plant: {} lockstep steps, {} timeouts, {} stale; raw ping-pong {len_in} B out, {len_out} B back",
+        c.lockstep_steps, c.lockstep_timeouts, c.stale_actuators
+    );
+    rounds
 }
 
-criterion_group!(benches, lockstep);
-criterion_main!(benches);
+/// Frames of the ArduPilot JSON plant against its raw ping-pong.
+fn ardupilot_json() -> Vec<Round> {
+    let plant = link::spawn(RunConfig {
+        instance: ARDUPILOT_INSTANCE,
+        link: LinkKind::ArduPilotJson,
+        speed: Speed::Max,
+        status_line: false,
+        ..RunConfig::default()
+    })
+    .expect("the ArduPilot plant");
+    let mut client = ArduPilotClient::connect(&plant);
+    for _ in 0..WARM_UP {
+        client.cycle();
+    }
+    let len_in = (client.written as usize).div_ceil(WARM_UP);
+    let len_out = (client.read as usize).div_ceil(WARM_UP);
+    let (s, echo) = udp_echo(len_out);
+    let msg = vec![0u8; len_in];
+    let mut back = vec![0u8; 65536];
+    let mut raw = || {
+        s.send(&msg).unwrap();
+        let n = s.recv(&mut back).expect("an echo within 5 s");
+        assert_eq!(n, len_out);
+    };
+    for _ in 0..WARM_UP {
+        raw();
+    }
+    let rounds = interleaved(
+        Side {
+            cycle: &mut || client.cycle(),
+            thread: format!("sixdof-plant-{ARDUPILOT_INSTANCE}"),
+        },
+        Side {
+            cycle: &mut raw,
+            thread: ECHO_THREAD.into(),
+        },
+    );
+    s.send(&[]).unwrap();
+    echo.join().unwrap();
+    let stats = plant.stop().unwrap();
+    eprintln!(
+        "ArduPilot plant: {} frames, {} bad packets; raw ping-pong {len_in} B out, {len_out} B back",
+        stats.ardupilot().counters.frames,
+        stats.ardupilot().bad_packets()
+    );
+    rounds
+}
+
+/// Batch means of `f`, us: `ROUNDS` batches after a warm-up.
+fn batches(f: &mut dyn FnMut()) -> Estimate {
+    for _ in 0..WARM_UP {
+        f();
+    }
+    estimate((0..ROUNDS).map(|_| batch_us(BATCH, f)))
+}
+
+/// The PX4 link host's work of one lockstep cycle, in-process: the actuator frame decoded,
+/// the world stepped with its sensors, HIL_SENSOR (and HIL_GPS) encoded.
+fn px4_host_cycle() -> Estimate {
+    let cfg = RunConfig {
+        speed: Speed::Max,
+        status_line: false,
+        ..RunConfig::default()
+    };
+    let world = link::world_for(&cfg).expect("quadx at home");
+    let mut host =
+        Host::new(world, Px4Tcp::new(), &HostConfig::of(&cfg), Duration::ZERO).expect("no log");
+    let mut out = Outbox::new();
+    let mut encoder = Encoder::new(1, 1);
+    let mut frame = Vec::with_capacity(128);
+    let peer = SocketAddr::from(([127, 0, 0, 1], 50000));
+    let mut now = Duration::ZERO;
+    host.connected(now);
+    host.poll(now, &mut out);
+    out.clear();
+    batches(&mut || {
+        now += DT;
+        let t = host
+            .protocol()
+            .session()
+            .expect("connected")
+            .last_sensor_time_us();
+        frame.clear();
+        encoder.encode(&actuators(t), &mut frame);
+        host.receive(now, &frame, peer, &mut out);
+        host.poll(now, &mut out);
+        black_box(&out);
+        out.clear();
+    })
+}
+
+/// The ArduPilot link host's work of one frame, in-process: the servo packet parsed, the
+/// world stepped, the JSON line written.
+fn ardupilot_host_cycle() -> Estimate {
+    let cfg = RunConfig {
+        link: LinkKind::ArduPilotJson,
+        status_line: false,
+        ..RunConfig::default()
+    };
+    let (protocol, world) = ArduPilotLink::new(&cfg).expect("quadx has a channel map");
+    let mut host =
+        Host::new(world, protocol, &HostConfig::of(&cfg), Duration::ZERO).expect("no log");
+    let mut out = Outbox::new();
+    let mut packet = Vec::with_capacity(128);
+    let peer = SocketAddr::from(([127, 0, 0, 1], 50000));
+    let mut k = 0;
+    batches(&mut || {
+        packet.clear();
+        ServoPacket::new(ARDUPILOT_RATE_HZ, k, &[1000; 4]).encode(&mut packet);
+        k += 1;
+        host.receive(Duration::ZERO, &packet, peer, &mut out);
+        black_box(&out);
+        out.clear();
+    })
+}
+
+/// The physics step alone (quadx on its gear, sensors on, as the PX4 link runs it).
+fn world_step() -> Estimate {
+    let mut world = link::world_for(&RunConfig::default()).unwrap();
+    let channels = [0.0; 16];
+    batches(&mut || world.step(black_box(&channels), false))
+}
+
+fn main() {
+    println!(
+        "lockstep over loopback: {ROUNDS} rounds of {BATCH} plant cycles and {BATCH} raw ping-pongs, \
+         interleaved; median [95 % CI of the median], us"
+    );
+    println!(
+        "  {:<22} {:<22} {:<22} plant share",
+        "link", "total cycle", "raw ping-pong"
+    );
+    let px4 = report("PX4 TCP", &px4_tcp());
+    let ardupilot = report("ArduPilot JSON (UDP)", &ardupilot_json());
+    println!(
+        "the same rounds in CPU time of the serving thread (plant, echo) per cycle, sockets included; median [95 % CI], us"
+    );
+    println!(
+        "  {:<22} {:<22} {:<22} plant share",
+        "link", "plant thread", "echo thread"
+    );
+    println!("{px4}\n{ardupilot}");
+    println!("in-process, no sockets: median of {ROUNDS} batch means [95 % CI], us");
+    println!(
+        "  {:<50} {}",
+        "PX4 host cycle (decode, step, encode)",
+        px4_host_cycle()
+    );
+    println!(
+        "  {:<50} {}",
+        "ArduPilot host frame (parse, step, JSON)",
+        ardupilot_host_cycle()
+    );
+    println!(
+        "  {:<50} {}",
+        "world step (quadx, sensors on)",
+        world_step()
+    );
+}
