@@ -13,7 +13,7 @@
 //! ```
 //!
 //! The CRC is CRC-16/MCRF4XX over everything after the start byte, then the message's
-//! CRC_EXTRA byte ([`mavlink::calculate_crc`]).
+//! CRC_EXTRA byte ([`mavlink::calculate_crc`]; here by a 256-entry table, [`crc16`]).
 //!
 //! [`parse`] is the single decoding boundary: a pure function of a byte slice that never
 //! panics (the fuzz target `fuzz/fuzz_targets/decode.rs` drives it). It looks at the start
@@ -41,7 +41,7 @@ use mavlink::dialects::common::{
     COMMAND_ACK_DATA, COMMAND_INT_DATA, COMMAND_LONG_DATA, HEARTBEAT_DATA,
     HIL_ACTUATOR_CONTROLS_DATA, MANUAL_CONTROL_DATA, MavMessage, MavResult,
 };
-use mavlink::{MAVLinkV2MessageRaw, MavHeader, MavlinkVersion, Message, MessageData};
+use mavlink::{MavHeader, MavlinkVersion, Message, MessageData};
 
 /// The COMMAND_ACK answering command `c` from the sender of `header` with `result`.
 pub fn command_ack(header: &MavHeader, c: &COMMAND_LONG_DATA, result: MavResult) -> MavMessage {
@@ -69,6 +69,38 @@ const SIGNATURE: usize = 13;
 const IFLAG_SIGNED: u8 = 0x01;
 /// The longest frame: v2, 255 payload bytes, signed.
 pub const MAX_FRAME_LEN: usize = 1 + V2_HEADER + 255 + 2 + SIGNATURE;
+
+/// CRC-16/MCRF4XX (MAVLink's X.25 checksum: the reflected polynomial 0x1021, i.e. 0x8408,
+/// initial value 0xFFFF, no final XOR; mavlink.io "Serialization", checksum) of `data` then
+/// `extra` (the message's CRC_EXTRA): what [`mavlink::calculate_crc`] gives, one table
+/// lookup per byte (`crc = (crc >> 8) ^ T[(crc ^ b) & 0xFF]`, T the CRC of each byte
+/// value) where the crate goes through a generic CRC engine.
+pub fn crc16(data: &[u8], extra: u8) -> u16 {
+    let step = |crc: u16, b: u8| (crc >> 8) ^ CRC16_TABLE[((crc ^ b as u16) & 0xFF) as usize];
+    step(data.iter().fold(0xFFFF, |crc, &b| step(crc, b)), extra)
+}
+
+/// The CRC-16/MCRF4XX of each byte value from a zero register: bit by bit, the reflected
+/// polynomial 0x8408.
+const CRC16_TABLE: [u16; 256] = {
+    let mut t = [0u16; 256];
+    let mut i = 0;
+    while i < 256 {
+        let mut c = i as u16;
+        let mut bit = 0;
+        while bit < 8 {
+            c = if c & 1 != 0 {
+                (c >> 1) ^ 0x8408
+            } else {
+                c >> 1
+            };
+            bit += 1;
+        }
+        t[i] = c;
+        i += 1;
+    }
+    t
+};
 
 /// Counts of what the decoder met. All counters only grow.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -207,7 +239,7 @@ pub fn parse(buf: &[u8]) -> Parsed {
     let payload = &buf[1 + header_len..1 + header_len + payload_len];
     let crc_got = u16::from_le_bytes([buf[crc_end - 2], buf[crc_end - 1]]);
     let extra = MavMessage::extra_crc(msgid);
-    let crc_want = mavlink::calculate_crc(&buf[1..crc_end - 2], extra);
+    let crc_want = crc16(&buf[1..crc_end - 2], extra);
     if crc_got != crc_want {
         // An id unknown to the dialect has no CRC_EXTRA (the crate answers 0), so a real
         // frame of another dialect and a false start byte in noise look the same. Only the
@@ -398,19 +430,36 @@ impl Encoder {
         }
     }
 
-    /// Append the v2 frame of `message` to `out`; returns its length.
+    /// Append the v2 frame of `message` to `out`; returns its length. The frame is the
+    /// crate's (`MAVLinkV2MessageRaw::serialize_message`): no flags, the payload as the
+    /// dialect serialises it for v2 (trailing zeros trimmed), the [`crc16`].
     pub fn encode(&mut self, message: &MavMessage, out: &mut Vec<u8>) -> usize {
-        let header = MavHeader {
-            system_id: self.system_id as u32,
-            component_id: self.component_id,
-            sequence: self.sequence,
-        };
+        let start = out.len();
+        let id = message.message_id().to_le_bytes();
+        out.extend_from_slice(&[
+            STX_V2,
+            0, // payload length, below
+            0, // incompatibility flags
+            0, // compatibility flags
+            self.sequence,
+            self.system_id,
+            self.component_id,
+            id[0],
+            id[1],
+            id[2],
+        ]);
         self.sequence = self.sequence.wrapping_add(1);
-        let mut raw = MAVLinkV2MessageRaw::new();
-        raw.serialize_message(header, message);
-        let bytes = raw.raw_bytes();
-        out.extend_from_slice(bytes);
-        bytes.len()
+        let payload_at = out.len();
+        out.resize(payload_at + 255, 0);
+        let len = message.ser(MavlinkVersion::V2, &mut out[payload_at..]);
+        out.truncate(payload_at + len);
+        out[start + 1] = len as u8;
+        let crc = crc16(
+            &out[start + 1..],
+            MavMessage::extra_crc(message.message_id()),
+        );
+        out.extend_from_slice(&crc.to_le_bytes());
+        out.len() - start
     }
 }
 
@@ -463,6 +512,75 @@ mod tests {
                 assert_eq!(message, sensor());
             }
             other => panic!("expected a frame, got {other:?}"),
+        }
+    }
+
+    /// Frames of every kind the plant sends, and then some: the crate's serialiser gives the
+    /// same bytes (header, trimmed payload, CRC).
+    #[test]
+    fn frames_are_the_crates_byte_for_byte() {
+        use mavlink::MAVLinkV2MessageRaw;
+        use mavlink::dialects::common::{HEARTBEAT_DATA, HIL_GPS_DATA, MavAutopilot, MavType};
+        let messages = [
+            sensor(),
+            MavMessage::HIL_SENSOR(HIL_SENSOR_DATA::DEFAULT),
+            MavMessage::HIL_GPS(HIL_GPS_DATA {
+                time_usec: 123_456_789,
+                lat: 473_977_420,
+                lon: 85_455_940,
+                alt: 488_000,
+                satellites_visible: 10,
+                ..HIL_GPS_DATA::DEFAULT
+            }),
+            MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+                mavtype: MavType::MAV_TYPE_QUADROTOR,
+                autopilot: MavAutopilot::MAV_AUTOPILOT_GENERIC,
+                ..HEARTBEAT_DATA::DEFAULT
+            }),
+            MavMessage::HIL_ACTUATOR_CONTROLS(HIL_ACTUATOR_CONTROLS_DATA {
+                time_usec: 4000,
+                controls: [0.5; 16],
+                ..HIL_ACTUATOR_CONTROLS_DATA::DEFAULT
+            }),
+        ];
+        let mut e = Encoder::new(1, 200);
+        for (k, m) in messages.iter().enumerate() {
+            let mut out = vec![0xAA]; // appended after what is there
+            let len = e.encode(m, &mut out);
+            let mut raw = MAVLinkV2MessageRaw::new();
+            raw.serialize_message(
+                MavHeader {
+                    system_id: 1,
+                    component_id: 200,
+                    sequence: k as u8,
+                },
+                m,
+            );
+            assert_eq!(&out[1..], raw.raw_bytes(), "{m:?}");
+            assert_eq!(len, out.len() - 1);
+        }
+    }
+
+    /// The table-driven CRC is the crate's on every length and content (a fixed
+    /// pseudo-random stream; lengths 0..300, every CRC_EXTRA value in turn).
+    #[test]
+    fn crc16_is_mavlinks() {
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        let bytes: Vec<u8> = (0..300)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                x as u8
+            })
+            .collect();
+        for n in 0..bytes.len() {
+            let extra = n as u8;
+            assert_eq!(
+                crc16(&bytes[..n], extra),
+                mavlink::calculate_crc(&bytes[..n], extra),
+                "{n} bytes"
+            );
         }
     }
 
