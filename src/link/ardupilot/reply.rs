@@ -5,7 +5,7 @@
 
 use crate::frames::{Vec3, quat_wxyz};
 use crate::sim::World;
-use std::io::Write;
+use std::fmt::Write;
 
 /// The values of one reply, SI, frames as named.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,12 +78,24 @@ pub(super) fn push_number(out: &mut Vec<u8>, v: f64, replaced: &mut u32) {
         0.0
     };
     let m = v.abs();
+    let mut w = Bytes(out);
     // writing into a Vec cannot fail
     let _ = if v == 0.0 || (1e-5..1e16).contains(&m) {
-        write!(out, "{v}")
+        write!(w, "{v}")
     } else {
-        write!(out, "{v:e}")
+        write!(w, "{v:e}")
     };
+}
+
+/// A byte buffer as a [`std::fmt::Write`] sink: the formatter's text appended as it is
+/// (the same text `std::io::Write` would write, without its adapter and error plumbing).
+struct Bytes<'a>(&'a mut Vec<u8>);
+
+impl Write for Bytes<'_> {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        self.0.extend_from_slice(s.as_bytes());
+        Ok(())
+    }
 }
 
 fn push_array(out: &mut Vec<u8>, values: &[f64], replaced: &mut u32) {
