@@ -5,9 +5,10 @@
 //! max`, quadx, disarmed on the ground): a PX4 over TCP, answering each HIL_SENSOR with a
 //! HIL_ACTUATOR_CONTROLS at once (the plant decodes it, steps the physics with the sensors,
 //! encodes HIL_SENSOR and every 25th step HIL_GPS), and an ArduPilot over UDP, answering
-//! each JSON line with the next servo packet. Beside each, a bare echo thread on the same
-//! kind of socket (TCP_NODELAY on TCP) trades messages of the sizes the plant's link
-//! trades: the floor the sockets set.
+//! each JSON line with the next servo packet. Beside each, the same autopilot plays against
+//! a bare echo thread on the same kind of socket (TCP_NODELAY on TCP) that answers every
+//! message with a reply the plant sent (a HIL_SENSOR, a JSON line): the floor the sockets
+//! and the autopilot's own encoding and decoding set.
 //!
 //! The loopback's cost moves with the machine's load by more than the plant's share (a
 //! figure from two separate runs is the difference of two noisy numbers), so the two are
@@ -38,7 +39,7 @@ use sixdof::link::ardupilot::{ArduPilotLink, ServoPacket};
 use sixdof::link::codec::{Encoder, StreamDecoder};
 use sixdof::link::host::{Host, HostConfig, Outbox};
 use sixdof::link::px4::Px4Tcp;
-use sixdof::link::{self, LinkKind, PlantHandle, RunConfig, Speed};
+use sixdof::link::{self, LinkKind, RunConfig, Speed};
 use std::collections::VecDeque;
 use std::hint::black_box;
 use std::io::{Read, Write};
@@ -68,7 +69,7 @@ fn actuators(time_usec: u64) -> MavMessage {
     })
 }
 
-/// An instant PX4 on the plant's TCP port.
+/// An instant PX4 on a TCP port (the plant's, or an echo's).
 struct Px4Client {
     stream: TcpStream,
     decoder: StreamDecoder,
@@ -78,14 +79,14 @@ struct Px4Client {
     out: Vec<u8>,
     /// The last HIL_SENSOR's time, what the next actuator frame answers.
     t_us: u64,
-    /// Bytes read from the plant, and bytes written to it.
-    read: u64,
-    written: u64,
+    /// What the last cycle read, and the messages in it.
+    last_read: Vec<u8>,
+    last_messages: usize,
 }
 
 impl Px4Client {
-    fn connect(plant: &PlantHandle) -> Px4Client {
-        let stream = TcpStream::connect(plant.endpoints.px4_local).expect("the PX4 port");
+    fn connect(addr: SocketAddr) -> Px4Client {
+        let stream = TcpStream::connect(addr).expect("the PX4 port");
         stream.set_nodelay(true).unwrap();
         let mut c = Px4Client {
             stream,
@@ -95,8 +96,8 @@ impl Px4Client {
             buf: vec![0; 65536],
             out: Vec::with_capacity(128),
             t_us: 0,
-            read: 0,
-            written: 0,
+            last_read: Vec::with_capacity(1024),
+            last_messages: 0,
         };
         c.t_us = c.sensor();
         c
@@ -106,13 +107,14 @@ impl Px4Client {
     fn sensor(&mut self) -> u64 {
         loop {
             while let Some(m) = self.inbox.pop_front() {
+                self.last_messages += 1;
                 if let MavMessage::HIL_SENSOR(d) = m {
                     return d.time_usec;
                 }
             }
-            let n = self.stream.read(&mut self.buf).expect("plant alive");
-            assert!(n > 0, "plant closed");
-            self.read += n as u64;
+            let n = self.stream.read(&mut self.buf).expect("peer alive");
+            assert!(n > 0, "peer closed");
+            self.last_read.extend_from_slice(&self.buf[..n]);
             let inbox = &mut self.inbox;
             self.decoder.push(&self.buf[..n], |_, m| inbox.push_back(m));
         }
@@ -123,36 +125,47 @@ impl Px4Client {
         self.out.clear();
         self.encoder.encode(&actuators(self.t_us), &mut self.out);
         self.stream.write_all(&self.out).unwrap();
-        self.written += self.out.len() as u64;
+        self.last_read.clear();
+        self.last_messages = 0;
         self.t_us = self.sensor();
+    }
+
+    /// The bytes of a cycle that brought the HIL_SENSOR alone (no HIL_GPS), and the length
+    /// of its actuator frame.
+    fn sample_reply(&mut self) -> (Vec<u8>, usize) {
+        loop {
+            self.cycle();
+            if self.last_messages == 1 {
+                return (self.last_read.clone(), self.out.len());
+            }
+        }
     }
 }
 
-/// An instant ArduPilot on the plant's UDP port.
+/// An instant ArduPilot on a UDP port (the plant's, or an echo's).
 struct ArduPilotClient {
     socket: UdpSocket,
-    plant: SocketAddr,
+    peer: SocketAddr,
     frame_count: u32,
     packet: Vec<u8>,
     buf: Vec<u8>,
-    read: u64,
-    written: u64,
+    /// The length of the last reply.
+    last: usize,
 }
 
 impl ArduPilotClient {
-    fn connect(plant: &PlantHandle) -> ArduPilotClient {
+    fn connect(peer: SocketAddr) -> ArduPilotClient {
         let socket = UdpSocket::bind("127.0.0.1:0").expect("an ephemeral port");
         socket
             .set_read_timeout(Some(Duration::from_secs(5)))
             .unwrap();
         ArduPilotClient {
             socket,
-            plant: plant.endpoints.px4_local,
+            peer,
             frame_count: 0,
             packet: Vec::with_capacity(128),
             buf: vec![0; 65536],
-            read: 0,
-            written: 0,
+            last: 0,
         }
     }
 
@@ -162,8 +175,7 @@ impl ArduPilotClient {
         self.packet.clear();
         ServoPacket::new(ARDUPILOT_RATE_HZ, self.frame_count, &[1000; 4]).encode(&mut self.packet);
         self.frame_count += 1;
-        self.socket.send_to(&self.packet, self.plant).unwrap();
-        self.written += self.packet.len() as u64;
+        self.socket.send_to(&self.packet, self.peer).unwrap();
         let (n, _) = self
             .socket
             .recv_from(&mut self.buf)
@@ -172,15 +184,16 @@ impl ArduPilotClient {
             self.buf[..n].starts_with(b"\n{\"timestamp\":"),
             "a JSON line"
         );
-        self.read += n as u64;
+        self.last = n;
     }
 }
 
 /// The name of the bench's echo threads.
 const ECHO_THREAD: &str = "lockstep-echo";
 
-/// A bare TCP echo thread: `len_in` bytes in, `len_out` back, until the client closes.
-fn tcp_echo(len_in: usize, len_out: usize) -> (TcpStream, std::thread::JoinHandle<()>) {
+/// A bare TCP echo thread: `reply` on connection (the first sensor message), then, for
+/// every `len_in` bytes received, `reply` again, until the client closes. Its address.
+fn tcp_echo(len_in: usize, reply: Vec<u8>) -> (SocketAddr, std::thread::JoinHandle<()>) {
     let listener = TcpListener::bind("127.0.0.1:0").unwrap();
     let addr = listener.local_addr().unwrap();
     let echo = std::thread::Builder::new()
@@ -189,39 +202,34 @@ fn tcp_echo(len_in: usize, len_out: usize) -> (TcpStream, std::thread::JoinHandl
             let (mut s, _) = listener.accept().unwrap();
             s.set_nodelay(true).unwrap();
             let mut inb = vec![0u8; len_in];
-            let reply = vec![0u8; len_out];
+            if s.write_all(&reply).is_err() {
+                return;
+            }
             while s.read_exact(&mut inb).is_ok() {
                 if s.write_all(&reply).is_err() {
                     break;
                 }
             }
         });
-    let echo = echo.unwrap();
-    let s = TcpStream::connect(addr).unwrap();
-    s.set_nodelay(true).unwrap();
-    (s, echo)
+    (addr, echo.unwrap())
 }
 
-/// A bare UDP echo thread: each datagram answered with `len_out` bytes, until an empty one.
-fn udp_echo(len_out: usize) -> (UdpSocket, std::thread::JoinHandle<()>) {
+/// A bare UDP echo thread: each datagram answered with `reply`, until an empty one. Its
+/// address.
+fn udp_echo(reply: Vec<u8>) -> (SocketAddr, std::thread::JoinHandle<()>) {
     let server = UdpSocket::bind("127.0.0.1:0").unwrap();
     let addr = server.local_addr().unwrap();
     let echo = std::thread::Builder::new()
         .name(ECHO_THREAD.into())
         .spawn(move || {
             let mut inb = vec![0u8; 65536];
-            let reply = vec![b' '; len_out];
             while let Ok((n, from)) = server.recv_from(&mut inb) {
                 if n == 0 || server.send_to(&reply, from).is_err() {
                     break;
                 }
             }
         });
-    let echo = echo.unwrap();
-    let s = UdpSocket::bind("127.0.0.1:0").unwrap();
-    s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
-    s.connect(addr).unwrap();
-    (s, echo)
+    (addr, echo.unwrap())
 }
 
 /// Mean time of one call of `f` over `n` calls, us.
@@ -357,22 +365,16 @@ fn px4_tcp() -> Vec<Round> {
         ..RunConfig::default()
     })
     .expect("the PX4 plant");
-    let mut client = Px4Client::connect(&plant);
+    let mut client = Px4Client::connect(plant.endpoints.px4_local);
     for _ in 0..WARM_UP {
         client.cycle();
     }
-    // the raw ping-pong trades what a mean cycle trades
-    let len_in = (client.written as usize).div_ceil(WARM_UP);
-    let len_out = (client.read as usize).div_ceil(WARM_UP);
-    let (mut s, echo) = tcp_echo(len_in, len_out);
-    let msg = vec![0u8; len_in];
-    let mut back = vec![0u8; len_out];
-    let mut raw = || {
-        s.write_all(&msg).unwrap();
-        s.read_exact(&mut back).unwrap();
-    };
+    let (reply, len_in) = client.sample_reply();
+    let len_out = reply.len();
+    let (addr, echo) = tcp_echo(len_in, reply);
+    let mut raw = Px4Client::connect(addr);
     for _ in 0..WARM_UP {
-        raw();
+        raw.cycle();
     }
     let rounds = interleaved(
         Side {
@@ -380,11 +382,11 @@ fn px4_tcp() -> Vec<Round> {
             thread: format!("sixdof-plant-{PX4_INSTANCE}"),
         },
         Side {
-            cycle: &mut raw,
+            cycle: &mut || raw.cycle(),
             thread: ECHO_THREAD.into(),
         },
     );
-    drop(s);
+    drop(raw);
     echo.join().unwrap();
     let stats = plant.stop().unwrap();
     let c = stats.px4().counters;
@@ -405,22 +407,16 @@ fn ardupilot_json() -> Vec<Round> {
         ..RunConfig::default()
     })
     .expect("the ArduPilot plant");
-    let mut client = ArduPilotClient::connect(&plant);
+    let mut client = ArduPilotClient::connect(plant.endpoints.px4_local);
     for _ in 0..WARM_UP {
         client.cycle();
     }
-    let len_in = (client.written as usize).div_ceil(WARM_UP);
-    let len_out = (client.read as usize).div_ceil(WARM_UP);
-    let (s, echo) = udp_echo(len_out);
-    let msg = vec![0u8; len_in];
-    let mut back = vec![0u8; 65536];
-    let mut raw = || {
-        s.send(&msg).unwrap();
-        let n = s.recv(&mut back).expect("an echo within 5 s");
-        assert_eq!(n, len_out);
-    };
+    let reply = client.buf[..client.last].to_vec();
+    let (len_in, len_out) = (client.packet.len(), reply.len());
+    let (addr, echo) = udp_echo(reply);
+    let mut raw = ArduPilotClient::connect(addr);
     for _ in 0..WARM_UP {
-        raw();
+        raw.cycle();
     }
     let rounds = interleaved(
         Side {
@@ -428,11 +424,11 @@ fn ardupilot_json() -> Vec<Round> {
             thread: format!("sixdof-plant-{ARDUPILOT_INSTANCE}"),
         },
         Side {
-            cycle: &mut raw,
+            cycle: &mut || raw.cycle(),
             thread: ECHO_THREAD.into(),
         },
     );
-    s.send(&[]).unwrap();
+    raw.socket.send_to(&[], addr).unwrap();
     echo.join().unwrap();
     let stats = plant.stop().unwrap();
     eprintln!(
