@@ -19,16 +19,17 @@
 //! n/2 -+ 1.96 sqrt(n)/2, the binomial's normal approximation). Nothing is pinned to a core.
 //!
 //! The wall-clock share also holds the wake-ups of the threads, which depend on where the
-//! scheduler puts them (a plant thread on a core that went idle between cycles waits for it
-//! to wake; on a virtual machine that is a hypervisor round trip) and can differ between
-//! runs by more than the plant's own work. So the same rounds also give the CPU time the
-//! serving thread (the plant's, the echo's) spent per cycle, from Linux's per-thread
-//! `schedstat`, kernel time (the sockets) included: their difference is what the plant
-//! costs in CPU, whatever the wake-ups.
+//! scheduler puts them: a thread woken on another core than its waker waits for that core
+//! to wake, and the waker pays for the cross-core wake-up (on a virtual machine both are
+//! hypervisor round trips). The scheduler settles the placement per run, so between runs
+//! the share can move by more than the plant's own work while each run's interval stays
+//! narrow. So the same rounds also give the CPU time the serving thread (the plant's, the
+//! echo's) spent per cycle, from Linux's per-thread `schedstat`, kernel time (the sockets,
+//! the wake-ups it sends) included, which says where the time goes.
 //!
 //! In-process, without sockets, the same way (median of batch means): the plant's own work
 //! of one cycle as the link host does it (decode, step, encode), and the physics step
-//! alone.
+//! alone; these do not depend on the placement.
 //!
 //! Run: `cargo bench --bench lockstep`.
 
