@@ -15,9 +15,12 @@
 //!    environment at the vehicle (US-1976 air at its altitude, wind, gravity) and the forces
 //!    and moments (aerodynamics, propulsion, ground contact) are recomputed from the stage
 //!    state, with the surfaces, motor speeds and ground friction state held over the step;
-//! 4. the ground friction state advances, crashes are detected;
-//! 5. the flight condition at the new state (air, wind, air velocity, angle of attack,
-//!    airspeed, heading, ground contact) is evaluated for the next step; the auxiliary
+//! 4. the ground friction state advances (with the ground contact at the new state, in the
+//!    same pass over the contacts), crashes are detected;
+//! 5. the flight condition at the new state (air, wind, air velocity, airspeed, the angle
+//!    of attack where an aerodynamic model reads its rate, ground contact) is evaluated for
+//!    the next step (the heading when the turbulence reads it, as the next step starts;
+//!    the state has not moved since); the auxiliary
 //!    outputs (air data, forces, specific force, Euler angles, geodetic position: what
 //!    sensors, links and logs read) are evaluated from the same state and effectors when
 //!    first read ([`World::aux`]), so a run that reads them at 10 Hz does not pay for them
@@ -114,6 +117,9 @@ struct AirAt {
     omega_ie_e: Vec3,
     omega_earth_b: Vec3,
     v_air_b: Vec3,
+    /// The air data `(alpha, beta, V)` of `v_air_b` ([`aero::air_data`]) where already
+    /// found.
+    air_data: Option<(f64, f64, f64)>,
 }
 
 /// What one derivative evaluation found besides the derivative.
@@ -124,6 +130,7 @@ struct Evaluation {
     air: AirState,
     air_velocity_b: Vec3,
     wind_ned: Vec3,
+    /// The aerodynamic model's output; the default without a model.
     aero: AeroOutput,
     gravity_e: Vec3,
 }
@@ -160,7 +167,9 @@ pub struct World {
     /// input alone, so only the last one matters; applied when the ground is in reach).
     ground_pending: Option<RigidBodyState>,
     ground_cmd: GroundCommands,
-    /// The ground contact at the current state (what `ground_output` gives there).
+    /// The ground contact at the current state for the friction state, the pending update
+    /// and the ground commands of the last refresh (`aux_fx.ground_cmd`): what
+    /// [`crate::ground::forces`] gives there.
     ground_out: GroundOutput,
     /// Whether `ground_out`'s per-contact report is all defaults (out of reach it stays so).
     ground_out_clear: bool,
@@ -240,10 +249,10 @@ impl World {
                     omega_ie_e: Vec3::zeros(),
                     omega_earth_b: Vec3::zeros(),
                     v_air_b: Vec3::zeros(),
+                    air_data: None,
                 },
                 alpha_rad: 0.0,
                 tas_mps: 0.0,
-                heading_rad: 0.0,
             },
             aux_fx,
             aux: OnceCell::new(),
@@ -429,7 +438,7 @@ impl World {
         self.update_wind(t);
         let alpha_before = self.flow.alpha_rad;
 
-        let effectors = Effectors {
+        let mut effectors = Effectors {
             deflections: self.actuators.deflections(),
             propulsors: &self.propulsors,
             ground_state: &self.ground_state,
@@ -442,11 +451,23 @@ impl World {
         let mut integrator = self.integrator.clone();
         // Every method evaluates at x0 first, whose position the last refresh had: its
         // altitude and air are known (the attitude, normalised again by from_vector, and
-        // the wind, advanced since, are not).
-        let mut at_x0 = Some((self.flow.at.alt_m, self.flow.at.air));
+        // the wind, advanced since, are not). So is the ground's wrench there, found for
+        // the same friction state, if the ground commands are those it was found with and
+        // the state comes back from the vector bit for bit.
+        let mut at_x0 = Some(&self.flow.at);
+        // (Out of reach there is nothing to reuse: the wrench is zero at once.)
+        let reuse = !self.ground_out_clear
+            && same_bits(&self.ground_cmd.steer, &self.aux_fx.ground_cmd.steer)
+            && same_bits(&self.ground_cmd.brake, &self.aux_fx.ground_cmd.brake)
+            && same_bits(
+                RigidBodyState::from_vector(&x0).to_vector().as_slice(),
+                x0.as_slice(),
+            );
+        let mut ground_at_x0 = reuse.then_some(self.ground_out.wrench);
         let x1 = integrator.step(t, &x0, dt, |_, x| {
             let x = RigidBodyState::from_vector(x);
             let at = self.air_at_with(&x, at_x0.take());
+            effectors.ground_wrench = ground_at_x0.take();
             self.evaluate_in(&x, at, &effectors).derivative
         });
         let next = RigidBodyState::from_vector(&x1);
@@ -463,19 +484,15 @@ impl World {
         self.integrator = integrator;
         self.state = next;
 
-        if let Some(g) = &self.vehicle.ground {
-            if self.height_agl_m(&self.state) > self.ground_reach_m {
+        if self.vehicle.ground.is_some() && self.height_agl_m(&self.state) <= self.ground_reach_m {
+            self.update_ground_in_reach();
+            self.refresh_with_ground();
+        } else {
+            if self.vehicle.ground.is_some() {
                 self.ground_pending = Some(self.state);
-            } else {
-                if let Some(p) = self.ground_pending.take() {
-                    let earlier = self.contact_input(&p);
-                    self.ground_state.update(g, &earlier, &self.ground_cmd);
-                }
-                let input = self.contact_input(&self.state);
-                self.ground_state.update(g, &input, &self.ground_cmd);
             }
+            self.refresh();
         }
-        self.refresh();
         self.alpha_dot_rps = alpha_rate(alpha_before, self.flow.alpha_rad, self.flow.tas_mps, dt);
         if let Some(g) = &self.vehicle.ground
             && let Some(reason) = g.impact(&self.ground_out)
@@ -571,7 +588,12 @@ impl World {
             alt_agl_m: self.env.earth.altitude(&self.state.position_e)
                 - self.env.earth.home().alt_m,
             airspeed_mps: self.flow.tas_mps,
-            heading_rad: self.flow.heading_rad,
+            // read by the turbulence alone
+            heading_rad: if self.env.wind.uses_heading() {
+                self.heading_rad()
+            } else {
+                0.0
+            },
         });
     }
 
@@ -625,13 +647,18 @@ impl World {
         self.air_at_with(x, None)
     }
 
-    /// As [`World::air_at`], with the altitude and still air at `x`'s position if known.
-    fn air_at_with(&self, x: &RigidBodyState, known: Option<(f64, AirState)>) -> AirAt {
+    /// As [`World::air_at`], given the air `known` at `x`'s position (its altitude and
+    /// still air are taken, and its air data where the air velocity comes out the same bit
+    /// for bit).
+    fn air_at_with(&self, x: &RigidBodyState, known: Option<&AirAt>) -> AirAt {
         let earth = &self.env.earth;
-        let (alt, air) = known.unwrap_or_else(|| {
-            let alt = earth.altitude(&x.position_e);
-            (alt, atmosphere::us1976(alt, self.env.atmosphere.delta_t_k))
-        });
+        let (alt, air) = match known {
+            Some(k) => (k.alt_m, k.air),
+            None => {
+                let alt = earth.altitude(&x.position_e);
+                (alt, atmosphere::us1976(alt, self.env.atmosphere.delta_t_k))
+            }
+        };
         let wind_ned = self.env.wind.wind_ned(alt - earth.home().alt_m);
         let omega_ie_e = earth.omega_ie_e();
         let omega_ie_b = x.attitude.inverse_transform_vector(&omega_ie_e);
@@ -645,13 +672,19 @@ impl World {
                 .inverse_transform_vector(&wind_ned);
             x.attitude.inverse_transform_vector(&wind_e)
         };
+        let v_air_b = x.velocity_b - wind_b;
+        let air_data = known.and_then(|k| {
+            k.air_data
+                .filter(|_| same_bits(k.v_air_b.as_slice(), v_air_b.as_slice()))
+        });
         AirAt {
             alt_m: alt,
             air,
             wind_ned,
             omega_ie_e,
             omega_earth_b,
-            v_air_b: x.velocity_b - wind_b,
+            v_air_b,
+            air_data,
         }
     }
 
@@ -670,12 +703,13 @@ impl World {
             omega_ie_e,
             omega_earth_b,
             v_air_b,
+            air_data,
         } = at;
 
         let mut wrench = Wrench::default();
         let aero_out = match &self.vehicle.aero {
             Some(model) => {
-                let out = aero::forces(
+                let out = aero::forces_with_air_data(
                     model,
                     &AeroInput {
                         v_air_b,
@@ -685,6 +719,7 @@ impl World {
                         speed_of_sound_mps: air.speed_of_sound_mps,
                         deflections: fx.deflections,
                     },
+                    air_data.unwrap_or_else(|| aero::air_data(&v_air_b)),
                 );
                 wrench += Wrench {
                     force_b: out.force_b,
@@ -692,7 +727,8 @@ impl World {
                 };
                 out
             }
-            None => air_data_only(&v_air_b, &air),
+            // the air data of a vehicle without a model are for the auxiliary outputs alone
+            None => AeroOutput::default(),
         };
 
         let prop_input = PropulsionInput {
@@ -736,8 +772,14 @@ impl World {
     }
 }
 
+/// Whether two slices hold the same numbers bit for bit (unlike `==`, which takes -0 for
+/// +0).
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 /// Air data for a vehicle without an aerodynamic model.
-fn air_data_only(v_air_b: &Vec3, air: &AirState) -> AeroOutput {
+pub(super) fn air_data_only(v_air_b: &Vec3, air: &AirState) -> AeroOutput {
     let (alpha, beta, v) = aero::air_data(v_air_b);
     AeroOutput {
         alpha_rad: alpha,

@@ -6,11 +6,11 @@
 //! [`crate::propulsion`], [`crate::sensors`] and the rest of the world ([`super`]); nothing
 //! above the simulation.
 
-use super::{AirAt, Auxiliary, Effectors, World};
+use super::{AirAt, Auxiliary, Effectors, World, air_data_only};
 use crate::aero::Deflections;
 use crate::dynamics::eom::{self, Wrench};
 use crate::frames::{Vec3, euler_from_quat};
-use crate::ground::{GroundCommands, GroundOutput};
+use crate::ground::GroundCommands;
 use crate::propulsion::PropulsorState;
 use crate::sensors::TrueState;
 use std::cell::OnceCell;
@@ -20,9 +20,10 @@ use std::cell::OnceCell;
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Flow {
     pub(super) at: AirAt,
+    /// Angle of attack, rad (as [`crate::aero::air_data`]); 0 without an aerodynamic
+    /// model, the only reader of its rate.
     pub(super) alpha_rad: f64,
     pub(super) tas_mps: f64,
-    pub(super) heading_rad: f64,
 }
 
 /// The effectors as the auxiliary outputs of the current state see them (as they were when
@@ -41,23 +42,33 @@ pub(super) struct AuxEffectors {
 
 impl World {
     /// After the state or the effectors changed: the flight condition at the current
-    /// state, the effectors its auxiliary outputs will see, and those outputs forgotten.
+    /// state, the ground contact there, the effectors its auxiliary outputs will see, and
+    /// those outputs forgotten.
     pub(super) fn refresh(&mut self) {
+        self.update_ground_out();
+        self.refresh_with_ground();
+    }
+
+    /// [`World::refresh`] when `ground_out` already holds the ground contact at the current
+    /// state (a step that advanced the friction state found it in the same pass).
+    pub(super) fn refresh_with_ground(&mut self) {
         let x = &self.state;
-        let at = self.air_at(x);
-        // As aero::air_data and euler_from_quat, without the angles the step does not use.
-        let alpha_rad = at.v_air_b.z.atan2(at.v_air_b.x);
-        let tas_mps = at.v_air_b.norm();
-        let q = self.env.earth.ned_from_e(&x.position_e) * x.attitude;
-        let (w, i, j, k) = (q.w, q.i, q.j, q.k);
-        let heading_rad = (2.0 * (w * k + i * j)).atan2(1.0 - 2.0 * (j * j + k * k));
+        let mut at = self.air_at(x);
+        // The air data: for an aerodynamic model, which reads alpha's rate, in full (its
+        // first evaluation of the next step, at this air velocity in still air, takes them);
+        // without one the airspeed alone.
+        let (alpha_rad, tas_mps) = if self.vehicle.aero.is_some() {
+            let (alpha, beta, v) = crate::aero::air_data(&at.v_air_b);
+            at.air_data = Some((alpha, beta, v));
+            (alpha, v)
+        } else {
+            (0.0, at.v_air_b.norm())
+        };
         self.flow = Flow {
             at,
             alpha_rad,
             tas_mps,
-            heading_rad,
         };
-        self.update_ground_out();
         let launch_force_b = self.launch_force_b();
         let fx = &mut self.aux_fx;
         fx.deflections = self.actuators.deflections();
@@ -69,25 +80,13 @@ impl World {
         self.aux = OnceCell::new();
     }
 
-    /// The ground contact at the current state into `ground_out`, as
-    /// [`World::ground_output`] gives it, in place: out of reach only the height changes,
-    /// the per-contact report stays cleared.
-    fn update_ground_out(&mut self) {
-        if self.vehicle.ground.is_none() {
-            return; // the default, as ground_output gives
-        }
-        let height = self.height_agl_m(&self.state);
-        if height > self.ground_reach_m {
-            if !self.ground_out_clear {
-                self.ground_out = GroundOutput::default();
-                self.ground_out_clear = true;
-            }
-            self.ground_out.valid = true;
-            self.ground_out.height_agl_m = height;
-        } else {
-            self.ground_out = self.ground_output(&self.state, &self.ground_state, &self.ground_cmd);
-            self.ground_out_clear = false;
-        }
+    /// The heading (yaw psi of the attitude to local NED) at the current state, rad, as
+    /// [`euler_from_quat`] gives it.
+    pub(super) fn heading_rad(&self) -> f64 {
+        let x = &self.state;
+        let q = self.env.earth.ned_from_e(&x.position_e) * x.attitude;
+        let (w, i, j, k) = (q.w, q.i, q.j, q.k);
+        (2.0 * (w * k + i * j)).atan2(1.0 - 2.0 * (j * j + k * k))
     }
 
     /// The derived quantities at the current state evaluated afresh: what [`World::aux`]
@@ -144,7 +143,10 @@ impl World {
             air_velocity_b: ev.air_velocity_b,
             air: ev.air,
             wind_ned_mps: ev.wind_ned,
-            aero: ev.aero,
+            aero: match &self.vehicle.aero {
+                Some(_) => ev.aero,
+                None => air_data_only(&ev.air_velocity_b, &ev.air),
+            },
             gravity_mps2: ev.gravity_e.norm(),
             ground: self.ground_out,
         }
