@@ -367,3 +367,31 @@ fn the_slurm_array_example_merges_to_the_campaign() {
     );
     assert_eq!(lines(&array.join("all")), lines(&whole));
 }
+
+/// `--logs` writes each run's CSV log, and it is the log `sixdof fly` writes of the run's
+/// printed scenario, byte for byte.
+#[test]
+fn a_runs_log_is_the_flight_of_its_printed_scenario() {
+    let dir = scratch("logs");
+    ok(&[GUST, "--runs", "3", "--logs", "--out", s(&dir.join("out"))]);
+    let o = batch(&[GUST, "--print-scenario", "2"]);
+    assert!(o.status.success());
+    let scenario = dir.join("run2.toml");
+    std::fs::write(&scenario, &o.stdout).unwrap();
+    let flown = dir.join("run2.csv");
+    let fly = Command::new(env!("CARGO_BIN_EXE_sixdof"))
+        .args(["fly", s(&scenario), "--out", s(&flown)])
+        .output()
+        .unwrap();
+    assert!(
+        fly.status.success(),
+        "{}",
+        String::from_utf8_lossy(&fly.stderr)
+    );
+    let logged = std::fs::read(dir.join("out/logs/run-000002.csv")).unwrap();
+    assert!(logged.len() > 1000);
+    assert!(
+        logged == std::fs::read(&flown).unwrap(),
+        "run 2's log differs from its flight"
+    );
+}
