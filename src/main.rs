@@ -243,9 +243,8 @@ fn main() -> ExitCode {
             None if !merge.is_empty() => merge_shards(&campaign, &merge, out, runs),
             None => batch(
                 &campaign,
-                out,
-                sixdof::batch::BatchOptions {
-                    out: PathBuf::new(),
+                out.map(|out| sixdof::batch::BatchOptions {
+                    out,
                     runs,
                     shard,
                     only,
@@ -253,7 +252,7 @@ fn main() -> ExitCode {
                     resume,
                     logs,
                     progress: true,
-                },
+                }),
             ),
         },
         Some(Command::Check { airframe }) => check(&airframe),
@@ -444,16 +443,12 @@ fn merge_shards(
     }
 }
 
-fn batch(
-    path: &std::path::Path,
-    out: Option<PathBuf>,
-    mut options: sixdof::batch::BatchOptions,
-) -> ExitCode {
-    let Some(out) = out else {
+/// `options` is None without `--out`.
+fn batch(path: &std::path::Path, options: Option<sixdof::batch::BatchOptions>) -> ExitCode {
+    let Some(options) = options else {
         eprintln!("error: sixdof batch needs --out DIR (where the run table goes)");
         return ExitCode::from(2);
     };
-    options.out = out;
     let c = match load_campaign(path) {
         Ok(c) => c,
         Err(code) => return code,

@@ -273,15 +273,23 @@ impl Campaign {
     /// scenario, when no dispersion is at fault).
     fn build_located(&self, i: u64) -> Result<Scenario, ConfigError> {
         let cfg = self
-            .scenario_config(i)
+            .scenario_config(&self.values(i))
             .map_err(|(k, m)| self.at_dispersion(k, m))?;
-        let locate = |e: &ValidationError| match self.dispersion_of(&e.key_path) {
+        self.build(cfg, &|e| match self.dispersion_of(&e.key_path) {
             Some(k) => self.at_dispersion(k, format!("{}: {}", e.key_path, e.message)),
             None => self.locate_in_scenario(e),
-        };
+        })
+    }
+
+    /// A scenario of the campaign's airframe (loaded once when no dispersion changes it).
+    fn build(
+        &self,
+        cfg: ScenarioConfig,
+        locate: &dyn Fn(&ValidationError) -> ConfigError,
+    ) -> Result<Scenario, ConfigError> {
         match &self.airframe {
-            Some(a) => Scenario::with_airframe(cfg, a, &self.scenario_file, &locate),
-            None => Scenario::from_config(cfg, &self.scenario_file, &self.scenario_dir, &locate),
+            Some(a) => Scenario::with_airframe(cfg, a, &self.scenario_file, locate),
+            None => Scenario::from_config(cfg, &self.scenario_file, &self.scenario_dir, locate),
         }
     }
 
@@ -310,43 +318,51 @@ impl Campaign {
             .collect()
     }
 
-    /// Run `i`'s scenario configuration; an error names the dispersion (index) at fault.
-    fn scenario_config(&self, i: u64) -> Result<ScenarioConfig, (usize, String)> {
+    /// The scenario document with `values` (a run's [`Campaign::values`]) written in; an
+    /// error names the dispersion (index) at fault.
+    fn document(&self, values: &[Value]) -> Result<Table, (usize, String)> {
         let mut doc = self.scenario.clone();
-        for (k, (d, v)) in self.dispersions.iter().zip(self.values(i)).enumerate() {
-            d.apply(&mut doc, v).map_err(|m| (k, m))?;
+        for (k, (d, v)) in self.dispersions.iter().zip(values).enumerate() {
+            d.apply(&mut doc, v.clone()).map_err(|m| (k, m))?;
         }
-        Value::Table(doc).try_into().map_err(|e: toml::de::Error| {
-            let msg = e.message().to_string();
-            let k = self
-                .dispersions
-                .iter()
-                .position(|d| msg.contains(d.leaf()))
-                .unwrap_or(0);
-            (k, msg)
-        })
+        Ok(doc)
+    }
+
+    /// The scenario configuration with `values`; an error names the dispersion at fault.
+    fn scenario_config(&self, values: &[Value]) -> Result<ScenarioConfig, (usize, String)> {
+        Value::Table(self.document(values)?)
+            .try_into()
+            .map_err(|e: toml::de::Error| {
+                let msg = e.message().to_string();
+                let k = self
+                    .dispersions
+                    .iter()
+                    .position(|d| msg.contains(d.leaf()))
+                    .unwrap_or(0);
+                (k, msg)
+            })
     }
 
     /// Run `i`'s scenario, ready to fly; a draw the scenario refuses is the reason, in one
     /// line naming the key.
     pub fn scenario(&self, i: u64) -> RunScenario {
+        self.scenario_with(&self.values(i))
+    }
+
+    /// The scenario with `values` (a run's [`Campaign::values`]).
+    pub fn scenario_with(&self, values: &[Value]) -> RunScenario {
         let cfg = self
-            .scenario_config(i)
+            .scenario_config(values)
             .map_err(|(k, m)| format!("{}: {m}", self.dispersions[k].key))?;
-        let locate = |e: &ValidationError| self.locate_in_scenario(e);
-        let s = match &self.airframe {
-            Some(a) => Scenario::with_airframe(cfg, a, &self.scenario_file, &locate),
-            None => Scenario::from_config(cfg, &self.scenario_file, &self.scenario_dir, &locate),
-        };
-        s.map_err(|e| format!("{}: {}", e.key, e.message))
+        self.build(cfg, &|e| self.locate_in_scenario(e))
+            .map_err(|e| format!("{}: {}", e.key, e.message))
     }
 
     /// Run `i`'s scenario as a scenario file (`sixdof fly` flies it as the campaign does).
     pub fn scenario_text(&self, i: u64) -> Result<String, String> {
-        let mut doc = self.scenario.clone();
-        for (d, v) in self.dispersions.iter().zip(self.values(i)) {
-            d.apply(&mut doc, v)?;
-        }
+        let doc = self
+            .document(&self.values(i))
+            .map_err(|(k, m)| format!("{}: {m}", self.dispersions[k].key))?;
         toml::to_string(&doc).map_err(|e| e.to_string())
     }
 
@@ -608,50 +624,45 @@ fn get<'a>(doc: &'a Table, path: &[Step]) -> Option<&'a Value> {
     Some(cur)
 }
 
-fn set(doc: &mut Table, path: &[Step], v: Value) -> Result<(), String> {
-    let Some((Step::Key(first), rest)) = path.split_first() else {
+/// Write `v` at `path` of table `t`, creating the tables (and empty arrays) on the way.
+fn set(t: &mut Table, path: &[Step], v: Value) -> Result<(), String> {
+    let Some((Step::Key(k), rest)) = path.split_first() else {
         return Err("a key path starts with a key".into());
     };
     if rest.is_empty() {
-        doc.insert(first.clone(), v);
+        t.insert(k.clone(), v);
         return Ok(());
     }
-    let next = doc.entry(first.clone()).or_insert_with(|| match rest[0] {
+    let next = t.entry(k.clone()).or_insert_with(|| match rest[0] {
         Step::Key(_) => Value::Table(Table::new()),
         Step::Index(_) => Value::Array(Vec::new()),
     });
     set_in(next, rest, v)
 }
 
+/// Write `v` at `path` below the value `cur` (a table step goes through [`set`]).
 fn set_in(cur: &mut Value, path: &[Step], v: Value) -> Result<(), String> {
-    let Some((s, rest)) = path.split_first() else {
-        *cur = v;
-        return Ok(());
-    };
-    match (s, cur) {
-        (Step::Key(k), Value::Table(t)) => {
-            if rest.is_empty() {
-                t.insert(k.clone(), v);
-                return Ok(());
-            }
-            let next = t.entry(k.clone()).or_insert_with(|| match rest[0] {
-                Step::Key(_) => Value::Table(Table::new()),
-                Step::Index(_) => Value::Array(Vec::new()),
-            });
-            set_in(next, rest, v)
+    match (path.first(), cur) {
+        (None, cur) => {
+            *cur = v;
+            Ok(())
         }
-        (Step::Index(i), Value::Array(a)) => match a.get_mut(*i) {
-            Some(e) => set_in(e, rest, v),
-            None => Err(format!(
-                "index {i} is past the end of an array of {} (write the array in the scenario)",
-                a.len()
-            )),
-        },
-        (Step::Key(k), other) => Err(format!(
+        (Some(Step::Key(_)), Value::Table(t)) => set(t, path, v),
+        (Some(Step::Index(i)), Value::Array(a)) => {
+            let len = a.len();
+            match a.get_mut(*i) {
+                Some(e) => set_in(e, &path[1..], v),
+                None => Err(format!(
+                    "index {i} is past the end of an array of {len} (write the array in the \
+                     scenario)"
+                )),
+            }
+        }
+        (Some(Step::Key(k)), other) => Err(format!(
             "`{k}` is inside a {}, not a table",
             other.type_str()
         )),
-        (Step::Index(i), other) => Err(format!(
+        (Some(Step::Index(i)), other) => Err(format!(
             "[{i}] indexes a {}, not an array",
             other.type_str()
         )),

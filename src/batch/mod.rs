@@ -142,7 +142,8 @@ pub fn selected_runs(c: &Campaign, o: &BatchOptions) -> Vec<u64> {
 
 /// Fly run `i` and give its row (and its simulated seconds).
 pub fn fly_run(c: &Campaign, i: u64, log_dir: Option<&Path>) -> (Row, f64) {
-    let values: Vec<String> = c.values(i).iter().map(cell_of).collect();
+    let drawn = c.values(i);
+    let values: Vec<String> = drawn.iter().map(cell_of).collect();
     let nothing = vec![String::new(); c.metrics.len()];
     let row = |outcome: Outcome, t: f64, msg: &str, metrics: Vec<String>| -> Row {
         let mut cells = values.clone();
@@ -152,7 +153,7 @@ pub fn fly_run(c: &Campaign, i: u64, log_dir: Option<&Path>) -> (Row, f64) {
         cells.extend(metrics);
         (i, cells)
     };
-    let scenario: Scenario = match c.scenario(i) {
+    let scenario: Scenario = match c.scenario_with(&drawn) {
         Ok(s) => s,
         Err(msg) => return (row(Outcome::Invalid, 0.0, &msg, nothing), 0.0),
     };

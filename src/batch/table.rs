@@ -105,7 +105,6 @@ impl Journal {
         }
         let mut file = OpenOptions::new()
             .create(true)
-            .append(false)
             .write(true)
             .truncate(false)
             .open(path)?;
@@ -211,7 +210,6 @@ pub fn write_parquet(path: &Path, columns: &[Column], rows: &[Row]) -> io::Resul
     let mut group = writer.next_row_group().map_err(other)?;
     let mut index = 0usize;
     while let Some(mut col) = group.next_column().map_err(other)? {
-        let bad = |cell: &str| other(format!("cell `{cell}` of column {index} is not a number"));
         if index == 0 {
             let runs: Vec<i64> = rows.iter().map(|(r, _)| *r as i64).collect();
             col.typed::<Int64Type>()
@@ -229,19 +227,13 @@ pub fn write_parquet(path: &Path, columns: &[Column], rows: &[Row]) -> io::Resul
             let values: Vec<&str> = if c.optional { present } else { cells };
             match c.kind {
                 ValueKind::Real => {
-                    let v = values
-                        .iter()
-                        .map(|s| s.parse::<f64>().map_err(|_| bad(s)))
-                        .collect::<io::Result<Vec<f64>>>()?;
+                    let v: Vec<f64> = parse_cells(&values, index)?;
                     col.typed::<DoubleType>()
                         .write_batch(&v, def, None)
                         .map_err(other)?;
                 }
                 ValueKind::Whole => {
-                    let v = values
-                        .iter()
-                        .map(|s| s.parse::<i64>().map_err(|_| bad(s)))
-                        .collect::<io::Result<Vec<i64>>>()?;
+                    let v: Vec<i64> = parse_cells(&values, index)?;
                     col.typed::<Int64Type>()
                         .write_batch(&v, def, None)
                         .map_err(other)?;
@@ -260,6 +252,17 @@ pub fn write_parquet(path: &Path, columns: &[Column], rows: &[Row]) -> io::Resul
     group.close().map_err(other)?;
     writer.close().map_err(other)?;
     Ok(())
+}
+
+/// A column's numbers from their cells.
+fn parse_cells<T: std::str::FromStr>(cells: &[&str], index: usize) -> io::Result<Vec<T>> {
+    cells
+        .iter()
+        .map(|s| {
+            s.parse()
+                .map_err(|_| other(format!("cell `{s}` of column {index} is not a number")))
+        })
+        .collect()
 }
 
 #[cfg(test)]
