@@ -82,7 +82,8 @@
 //! ceiling_decay_m = 2000.0      # optional; default 2000
 //! ```
 //!
-//! Every entry has `kind`, `name`, `channel`, `position_m` and `axis` ([`CommonConfig`]);
+//! Every entry has `kind`, `name`, `channel`, `position_m` and `axis`, and may have `tilt`
+//! (a servo turning its axis, [`super::tilt`]) ([`CommonConfig`]);
 //! the other keys belong to the kinds shown above ([`RotorConfig`], [`PropellerConfig`],
 //! [`ElectricPropConfig`], [`JetConfig`]; required unless marked optional there), and a key
 //! of another kind is an error that names it and the kind's keys.
@@ -118,6 +119,7 @@ use super::jet::JetConfig;
 use super::keys::{KeyError, What, keys_of, typed};
 use super::propeller::PropellerConfig;
 use super::rotor::RotorConfig;
+use super::tilt::TiltConfig;
 use crate::config::{ValidationError, explain, join_key};
 use serde::Deserialize;
 use serde::de::{self, DeserializeSeed, Deserializer, MapAccess, Visitor};
@@ -185,6 +187,9 @@ pub struct CommonConfig {
     pub position_m: [f64; 3],
     /// Thrust direction, body (normalised at build).
     pub axis: [f64; 3],
+    /// A servo that turns the thrust axis ([`super::tilt`]); none: fixed.
+    #[serde(default)]
+    pub tilt: Option<TiltConfig>,
 }
 
 /// The keys of an entry's kind besides the common ones, typed by the kind's struct.

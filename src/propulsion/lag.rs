@@ -1,7 +1,9 @@
 //! The shaft-speed command and first-order lag of a rotor and of a speed-commanded
-//! propeller: `w_cmd = w_idle + u (w_max - w_idle)` when armed, 0 disarmed (PX4 Gazebo:
-//! `(u + input_offset) input_scaling + zero_position_armed` with offset 0, scaling
-//! `w_max - w_idle`, zero_position_armed `w_idle`), followed with the time constant for
+//! propeller: `w_cmd = min(w_idle + u k, w_max)` when armed, 0 disarmed, with `k` the speed
+//! per unit command, by default `w_max - w_idle` (PX4 Gazebo:
+//! `(u + input_offset) input_scaling + zero_position_armed` with offset 0, scaling `k`,
+//! zero_position_armed `w_idle`, the motor model's reference speed capped at its
+//! `maxRotVelocity`), followed with the time constant for
 //! speeding up or the one for slowing down (Gazebo's `timeConstantUp`,
 //! `timeConstantDown`; a propeller has one for both).
 //!
@@ -17,6 +19,8 @@ use crate::config::ValidationError;
 pub(super) struct SpeedLag {
     pub(super) max_speed_radps: f64,
     pub(super) idle_speed_radps: f64,
+    /// Speed per unit command, rad/s.
+    pub(super) speed_per_command_radps: f64,
     pub(super) time_constant_up_s: f64,
     pub(super) time_constant_down_s: f64,
 }
@@ -25,7 +29,8 @@ impl SpeedLag {
     /// The commanded speed, rad/s, for the command `command` (0..1).
     pub(super) fn target(&self, command: f64, armed: bool) -> f64 {
         if armed {
-            self.idle_speed_radps + command * (self.max_speed_radps - self.idle_speed_radps)
+            (self.idle_speed_radps + command * self.speed_per_command_radps)
+                .min(self.max_speed_radps)
         } else {
             0.0
         }
@@ -53,11 +58,13 @@ impl SpeedLag {
 }
 
 /// A validated lag of entry `prefix`: the maximum speed > 0, the idle speed in
-/// `0..=max`, the time constants (`up` and `down`: key and value) >= 0.
+/// `0..=max`, the speed per unit command (`speed_per_command_radps`, default
+/// `max - idle`) > 0, the time constants (`up` and `down`: key and value) >= 0.
 pub(super) fn speed_lag(
     prefix: &str,
     max_speed_radps: f64,
     idle_speed_radps: f64,
+    speed_per_command_radps: Option<f64>,
     up: (&str, f64),
     down: (&str, f64),
 ) -> Result<SpeedLag, ValidationError> {
@@ -69,9 +76,15 @@ pub(super) fn speed_lag(
             format!("must not exceed max_speed_radps ({max}), got {idle}"),
         ));
     }
+    let per_command = match speed_per_command_radps {
+        Some(k) => positive(format!("{prefix}.speed_per_command_radps"), k)?,
+        // exactly the old form's product for every command
+        None => max - idle,
+    };
     Ok(SpeedLag {
         max_speed_radps: max,
         idle_speed_radps: idle,
+        speed_per_command_radps: per_command,
         time_constant_up_s: non_negative(format!("{prefix}.{}", up.0), up.1)?,
         time_constant_down_s: non_negative(format!("{prefix}.{}", down.0), down.1)?,
     })

@@ -15,6 +15,7 @@
 //! | `electric_prop` | `kind = "electric_prop"`, its keys: Beard & McLain's DC motor and propeller |
 //! | `jet` | `kind = "jet"`, its keys: Stengel's FLIGHT thrust with its density lapse and ceiling |
 //! | `lag` | the speed command and first-order lag of rotors and speed-commanded propellers |
+//! | [`tilt`] | a servo turning a propulsor's thrust axis about a hinge (tiltrotors) |
 //! | `table`, `roots`, `validate` | piecewise-linear tables, the shaft solves' root finders, the checks of single values |
 //!
 //! May use: [`crate::frames`], the US-1976 constants of [`crate::atmosphere`],
@@ -84,6 +85,7 @@ mod rotor;
 mod shaft;
 mod spin;
 mod table;
+pub mod tilt;
 mod validate;
 
 pub use config::{CommonConfig, KindConfig, PropulsorConfig, PropulsorKind, Spin};
@@ -92,6 +94,7 @@ pub use engine::{PowerCurveConfig, ThrottleCurveConfig};
 pub use jet::JetConfig;
 pub use propeller::{AdvanceRatioTableConfig, PropellerConfig};
 pub use rotor::RotorConfig;
+pub use tilt::{Tilt, TiltConfig};
 
 use crate::atmosphere::us1976::RHO0_KGPM3;
 use crate::config::ValidationError;
@@ -167,8 +170,10 @@ pub struct Propulsor {
     pub channel: usize,
     /// Position from the CG, body FRD, m.
     pub position_b: Vec3,
-    /// Thrust direction, unit, body.
+    /// Thrust direction, unit, body (with a tilt: at the servo's 0 rad).
     pub axis_b: Vec3,
+    /// The servo turning the axis, if any.
+    pub tilt: Option<Tilt>,
     model: Model,
 }
 
@@ -216,8 +221,12 @@ struct Shaft {
 }
 
 /// Build every `[[propulsors]]` entry; errors name `propulsors[i].key`. Names must be unique
-/// (they label logs).
-pub fn build_propulsors(configs: &[PropulsorConfig]) -> Result<Vec<Propulsor>, ValidationError> {
+/// (they label logs). `surfaces` are the airframe's `[[surfaces]]` names, in order, which a
+/// `tilt.servo` refers to.
+pub fn build_propulsors(
+    configs: &[PropulsorConfig],
+    surfaces: &[&str],
+) -> Result<Vec<Propulsor>, ValidationError> {
     let mut out: Vec<Propulsor> = Vec::with_capacity(configs.len());
     for (i, cfg) in configs.iter().enumerate() {
         let prefix = format!("{}[{i}]", PropulsorConfig::ARRAY);
@@ -228,7 +237,7 @@ pub fn build_propulsors(configs: &[PropulsorConfig]) -> Result<Vec<Propulsor>, V
                 format!("duplicate propulsor name `{}`", common.name),
             ));
         }
-        out.push(Propulsor::build(&common, &kind, &prefix)?);
+        out.push(Propulsor::build(&common, &kind, &prefix, surfaces)?);
     }
     Ok(out)
 }
@@ -245,11 +254,12 @@ impl Propulsor {
     /// lapse exponent finite and >= 0; polynomial coefficients and the ceiling finite;
     /// tables with >= 1 point, as many values as breakpoints, all finite, strictly
     /// increasing J; a power-mode propeller's engine, its speed-command keys, and a
-    /// speed-command propeller's engine keys, are errors).
+    /// speed-command propeller's engine keys, are errors). A propulsor built alone has no
+    /// surfaces to tilt it: a `tilt` is an error here ([`build_propulsors`] takes them).
     pub fn from_config(cfg: &PropulsorConfig, index: usize) -> Result<Propulsor, ValidationError> {
         let prefix = format!("{}[{index}]", PropulsorConfig::ARRAY);
         let (common, kind) = cfg.typed(&prefix)?;
-        Propulsor::build(&common, &kind, &prefix)
+        Propulsor::build(&common, &kind, &prefix, &[])
     }
 
     /// The propulsor of entry `prefix`, typed.
@@ -257,6 +267,7 @@ impl Propulsor {
         common: &CommonConfig,
         kind: &KindConfig,
         prefix: &str,
+        surfaces: &[&str],
     ) -> Result<Propulsor, ValidationError> {
         let k = |key: &str| format!("{prefix}.{key}");
         let model = match kind {
@@ -265,11 +276,32 @@ impl Propulsor {
             KindConfig::ElectricProp(c) => Model::ElectricProp(ElectricProp::build(c, prefix)?),
             KindConfig::Jet(c) => Model::Jet(Jet::build(c, prefix)?),
         };
+        let position_b = vector(k("position_m"), common.position_m)?;
+        let tilt = match &common.tilt {
+            Some(_)
+                if matches!(
+                    &model,
+                    Model::Propeller(Propeller {
+                        drive: Drive::Power(_),
+                        ..
+                    })
+                ) =>
+            {
+                return Err(ValidationError::new(
+                    k("tilt"),
+                    "a propeller driven by shaft power integrates its speed with the inflow \
+                     along its fixed axis: it cannot tilt (give it a speed command instead)",
+                ));
+            }
+            Some(t) => Some(Tilt::build(t, prefix, surfaces, position_b)?),
+            None => None,
+        };
         Ok(Propulsor {
             name: common.name.clone(),
             channel: channel(k("channel"), common.channel)?,
-            position_b: vector(k("position_m"), common.position_m)?,
+            position_b,
             axis_b: axis(k("axis"), common.axis)?,
+            tilt,
             model,
         })
     }
@@ -454,10 +486,40 @@ impl Propulsor {
         }
     }
 
-    /// Force and moment about the CG, body axes, at `state` in the flight condition `input`.
+    /// Force and moment about the CG, body axes, at `state` in the flight condition `input`,
+    /// with the propulsor where the airframe file puts it (a tilting one at its servo's
+    /// 0 rad; [`Propulsor::wrench_tilted`] turns it).
     pub fn wrench(&self, state: &PropulsorState, input: &PropulsionInput) -> PropulsorOutput {
-        let a = self.axis_b;
-        let r = self.position_b;
+        self.wrench_posed(state, input, self.position_b, self.axis_b)
+    }
+
+    /// As [`Propulsor::wrench`], a tilting propulsor turned by its servo's deflection in
+    /// `surface_rad` (every surface's deflection, rad, in `[[surfaces]]` order).
+    #[inline]
+    pub fn wrench_tilted(
+        &self,
+        state: &PropulsorState,
+        input: &PropulsionInput,
+        surface_rad: &[f64],
+    ) -> PropulsorOutput {
+        match &self.tilt {
+            None => self.wrench(state, input),
+            Some(t) => {
+                let theta = surface_rad.get(t.surface).copied().unwrap_or(0.0);
+                let (r, a) = t.pose(&self.position_b, &self.axis_b, theta);
+                self.wrench_posed(state, input, r, a)
+            }
+        }
+    }
+
+    /// The pose of the propulsor (position `r` and thrust axis `a`) given.
+    fn wrench_posed(
+        &self,
+        state: &PropulsorState,
+        input: &PropulsionInput,
+        r: Vec3,
+        a: Vec3,
+    ) -> PropulsorOutput {
         let v_p = input.v_air_b + input.omega_b.cross(&r);
         let v_axial = v_p.dot(&a);
         let rho = input.density_kgpm3;

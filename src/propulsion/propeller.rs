@@ -143,6 +143,7 @@ impl Propeller {
                 prefix,
                 required("max_speed_radps", cfg.max_speed_radps)?,
                 cfg.idle_speed_radps.unwrap_or(0.0),
+                None,
                 ("time_constant_s", tau),
                 ("time_constant_s", tau),
             )?;

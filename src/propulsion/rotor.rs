@@ -12,8 +12,13 @@
 //! (`T = C_T rho A (w R)^2` with `C_T` fixed by the blade geometry, Leishman,
 //! *Principles of Helicopter Aerodynamics*, 2nd ed., sec. 2.5 and 3.3), so the constants
 //! are those at rho0 and the hover speed rises as `1 / sqrt(sigma)` with altitude.
-//! Gazebo's ad-hoc linear fade of thrust to zero at 25 m/s of axial speed is not
-//! modelled. The speed follows its command with the lag of [`super::lag`].
+//! Gazebo's linear fade of thrust with the axial air speed is optional
+//! (`axial_fade_speed_mps`, Gazebo `maxRelativeAirspeed`, default none): the thrust along
+//! the axis is multiplied by `clamp(1 - |v_axial| / V_fade, 0, 1)`, with `v_axial` the air
+//! velocity along the axis either way, and the reaction torque is left at `kM` times the
+//! unfaded thrust, as `gazebo_motor_model.cpp` does (its own comment: "this has to be
+//! modelled better"; it is what PX4's Gazebo VTOLs fly with, their pushers fading to nothing
+//! at 30 m/s). The speed follows its command with the lag of [`super::lag`].
 //!
 //! Owns [`RotorConfig`], the rotor's keys, and [`Rotor`]. May use: the US-1976 sea-level
 //! density of [`crate::atmosphere`], [`crate::config`], [`super::lag`], the checks of
@@ -42,6 +47,10 @@ pub struct RotorConfig {
     /// Speed when armed at command 0 (Gazebo `zeroPositionArmed`), rad/s; default 0.
     #[serde(default)]
     pub idle_speed_radps: f64,
+    /// Speed per unit command, rad/s (Gazebo's channel `input_scaling`); the commanded
+    /// speed is capped at `max_speed_radps`. Default `max_speed_radps - idle_speed_radps`.
+    #[serde(default)]
+    pub speed_per_command_radps: Option<f64>,
     /// Lag when speeding up, s (Gazebo `timeConstantUp`).
     pub time_constant_up_s: f64,
     /// Lag when slowing down, s (Gazebo `timeConstantDown`).
@@ -56,6 +65,10 @@ pub struct RotorConfig {
     /// Rotor inertia about its spin axis, kg m^2; default 0.
     #[serde(default)]
     pub rotor_inertia_kgm2: f64,
+    /// Axial air speed at which the thrust has faded to 0, m/s (Gazebo
+    /// `maxRelativeAirspeed`); default none (no fade).
+    #[serde(default)]
+    pub axial_fade_speed_mps: Option<f64>,
 }
 
 /// A validated rotor.
@@ -74,11 +87,14 @@ pub(super) struct Rotor {
     pub(super) rolling: f64,
     /// Rotor inertia about its spin axis, kg m^2.
     pub(super) inertia: f64,
+    /// `1 / V_fade`, s/m: the thrust fades as `1 - |v_axial| / V_fade`; 0 without a fade.
+    pub(super) fade_per_mps: f64,
 }
 
 impl Rotor {
     /// Validate the keys of entry `prefix`: kF > 0; kM, the drag and rolling coefficients
-    /// and the inertia >= 0; the lag as [`speed_lag`] checks it.
+    /// and the inertia >= 0; the fade speed, if given, > 0; the lag as [`speed_lag`] checks
+    /// it.
     pub(super) fn build(cfg: &RotorConfig, prefix: &str) -> Result<Rotor, ValidationError> {
         let k = |key: &str| format!("{prefix}.{key}");
         Ok(Rotor {
@@ -92,6 +108,7 @@ impl Rotor {
                 prefix,
                 cfg.max_speed_radps,
                 cfg.idle_speed_radps,
+                cfg.speed_per_command_radps,
                 ("time_constant_up_s", cfg.time_constant_up_s),
                 ("time_constant_down_s", cfg.time_constant_down_s),
             )?,
@@ -101,6 +118,10 @@ impl Rotor {
                 cfg.rolling_moment_coefficient,
             )?,
             inertia: non_negative(k("rotor_inertia_kgm2"), cfg.rotor_inertia_kgm2)?,
+            fade_per_mps: match cfg.axial_fade_speed_mps {
+                Some(v) => 1.0 / positive(k("axial_fade_speed_mps"), v)?,
+                None => 0.0,
+            },
         })
     }
 
@@ -116,11 +137,16 @@ impl Rotor {
             flow.rho / RHO0_KGPM3
         };
         let thrust = sigma * self.kf * w * w;
+        let pushed = if self.fade_per_mps > 0.0 {
+            thrust * (1.0 - flow.v_axial.abs() * self.fade_per_mps).clamp(0.0, 1.0)
+        } else {
+            thrust
+        };
         let v_perp = flow.v_p - a * flow.v_axial;
         Load {
-            force_b: a * thrust - v_perp * (sigma * w * self.drag),
+            force_b: a * pushed - v_perp * (sigma * w * self.drag),
             moment_b: -(v_perp * (sigma * self.spin * w * self.rolling)),
-            thrust_n: thrust,
+            thrust_n: pushed,
             torque_nm: self.km * thrust,
             speed_radps: w,
             current_a: 0.0,

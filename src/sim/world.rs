@@ -141,6 +141,8 @@ struct Evaluation {
 /// The effectors as one step holds them: surfaces, motor speeds, ground commands.
 struct Effectors<'a> {
     deflections: Deflections,
+    /// Every surface's deflection, rad (a tilting propulsor's servo among them).
+    surface_rad: &'a [f64],
     propulsors: &'a [PropulsorState],
     ground_state: &'a GroundState,
     ground_cmd: &'a GroundCommands,
@@ -217,6 +219,7 @@ impl World {
         let actuators = vehicle.actuators.clone();
         let aux_fx = AuxEffectors {
             deflections: Deflections::default(),
+            surface_rad: actuators.surface_deflections_rad().to_vec(),
             propulsors: propulsors.clone(),
             ground_cmd: GroundCommands::default(),
             alpha_dot_rps: 0.0,
@@ -443,6 +446,7 @@ impl World {
 
         let mut effectors = Effectors {
             deflections: self.actuators.deflections(),
+            surface_rad: self.actuators.surface_deflections_rad(),
             propulsors: &self.propulsors,
             ground_state: &self.ground_state,
             ground_cmd: &self.ground_cmd,
@@ -544,6 +548,7 @@ impl World {
         };
         let effectors = Effectors {
             deflections: actuators.deflections(),
+            surface_rad: actuators.surface_deflections_rad(),
             propulsors: &propulsors,
             ground_state: &self.ground_state,
             ground_cmd: &ground_cmd,

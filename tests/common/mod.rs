@@ -167,7 +167,7 @@ pub struct PropulsorsFile {
 pub fn parse_propulsors(text: &str) -> Result<Vec<Propulsor>, String> {
     let f: PropulsorsFile =
         sixdof::config::from_str("test.toml", text).map_err(|e| e.to_string())?;
-    build_propulsors(&f.propulsors).map_err(|e| format!("{}: {}", e.key_path, e.message))
+    build_propulsors(&f.propulsors, &[]).map_err(|e| format!("{}: {}", e.key_path, e.message))
 }
 
 /// The first propulsor of a valid snippet.

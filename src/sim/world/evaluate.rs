@@ -111,7 +111,7 @@ impl World {
             .zip(fx.propulsors)
             .enumerate()
         {
-            let w = p.wrench(s, &prop_input).wrench;
+            let w = p.wrench_tilted(s, &prop_input, fx.surface_rad).wrench;
             let k = self.faults.propulsor_factor(i);
             wrench += Wrench {
                 force_b: w.force_b * k,

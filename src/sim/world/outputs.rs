@@ -33,6 +33,7 @@ pub(super) struct Flow {
 #[derive(Clone, Debug)]
 pub(super) struct AuxEffectors {
     pub(super) deflections: Deflections,
+    pub(super) surface_rad: Vec<f64>,
     pub(super) propulsors: Vec<PropulsorState>,
     pub(super) ground_cmd: GroundCommands,
     pub(super) alpha_dot_rps: f64,
@@ -72,6 +73,8 @@ impl World {
         let launch_force_b = self.launch_force_b();
         let fx = &mut self.aux_fx;
         fx.deflections = self.actuators.deflections();
+        fx.surface_rad
+            .copy_from_slice(self.actuators.surface_deflections_rad());
         fx.propulsors.clone_from(&self.propulsors);
         fx.ground_cmd = self.ground_cmd;
         fx.alpha_dot_rps = self.alpha_dot_rps;
@@ -101,6 +104,7 @@ impl World {
         let fx = &self.aux_fx;
         let effectors = Effectors {
             deflections: fx.deflections,
+            surface_rad: &fx.surface_rad,
             propulsors: &fx.propulsors,
             ground_state: &self.ground_state,
             ground_cmd: &fx.ground_cmd,
