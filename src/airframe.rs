@@ -6,8 +6,9 @@
 //! [`crate::launcher`], [`crate::mass`], [`crate::output_map`], [`crate::propulsion`],
 //! [`crate::sensors`] and [`crate::units`]: the parts of the vehicle; nothing above physics.
 
-use crate::actuators::{Actuators, SurfaceConfig};
+use crate::actuators::{Actuators, ChannelRole, SurfaceConfig};
 use crate::aero::{AeroConfig, AeroModel};
+use crate::channels::CHANNELS;
 use crate::config::{self, ConfigError, ValidationError};
 use crate::dynamics::MassProperties;
 use crate::ground::{GroundConfig, GroundModel};
@@ -59,6 +60,22 @@ pub struct TrimConfig {
     /// Name of the surface trim moves for pitch (a stabilator or trim tab): trim solves for
     /// its channel and holds at zero every channel whose surfaces move only the elevator.
     pub pitch_surface: Option<String>,
+    /// Channels a hover trim holds at a given command instead of solving for them (a
+    /// VTOL's pusher off, its tilt servos upright).
+    #[serde(default)]
+    pub hover_hold: Vec<HoldConfig>,
+    /// Channels a flight trim holds (a VTOL's lift rotors off, its tilt servos forward).
+    #[serde(default)]
+    pub cruise_hold: Vec<HoldConfig>,
+}
+
+/// One `{ channel = N, command = u }` of `[trim] hover_hold` / `cruise_hold`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HoldConfig {
+    pub channel: usize,
+    /// The channel's command: 0..1 for a motor, -1..1 for a servo.
+    pub command: f64,
 }
 
 /// The validated vehicle.
@@ -80,6 +97,53 @@ pub struct Vehicle {
     pub cruise_airspeed_mps: Option<f64>,
     /// The channel trim moves for pitch instead of the elevator (`[trim] pitch_surface`).
     pub pitch_trim_channel: Option<usize>,
+    /// `(channel, command)` a hover trim holds (`[trim] hover_hold`).
+    pub hover_hold: Vec<(usize, f64)>,
+    /// `(channel, command)` a flight trim holds (`[trim] cruise_hold`).
+    pub cruise_hold: Vec<(usize, f64)>,
+}
+
+/// The holds of `[trim] key`, each channel one the airframe drives and its command in the
+/// channel's range.
+fn holds(
+    key: &str,
+    given: &[HoldConfig],
+    actuators: &Actuators,
+) -> Result<Vec<(usize, f64)>, ValidationError> {
+    let mut out: Vec<(usize, f64)> = Vec::with_capacity(given.len());
+    for (i, h) in given.iter().enumerate() {
+        let at = |k: &str| format!("trim.{key}[{i}].{k}");
+        if h.channel >= CHANNELS {
+            return Err(ValidationError::new(
+                at("channel"),
+                format!("must be 0..{}, got {}", CHANNELS - 1, h.channel),
+            ));
+        }
+        let lowest = match actuators.role(h.channel) {
+            ChannelRole::Motor => 0.0,
+            ChannelRole::Servo => -1.0,
+            _ => {
+                return Err(ValidationError::new(
+                    at("channel"),
+                    format!("channel {} drives no motor and no surface", h.channel),
+                ));
+            }
+        };
+        if !(h.command.is_finite() && (lowest..=1.0).contains(&h.command)) {
+            return Err(ValidationError::new(
+                at("command"),
+                format!("must be in {lowest}..1 for this channel, got {}", h.command),
+            ));
+        }
+        if out.iter().any(|&(ch, _)| ch == h.channel) {
+            return Err(ValidationError::new(
+                at("channel"),
+                format!("channel {} is held twice", h.channel),
+            ));
+        }
+        out.push((h.channel, h.command));
+    }
+    Ok(out)
 }
 
 impl Vehicle {
@@ -91,7 +155,8 @@ impl Vehicle {
 
     fn build(cfg: &AirframeConfig) -> Result<Vehicle, ValidationError> {
         let mass = cfg.mass.build()?;
-        let propulsors = propulsion::build_propulsors(&cfg.propulsors)?;
+        let surface_names: Vec<&str> = cfg.surfaces.iter().map(|s| s.name.as_str()).collect();
+        let propulsors = propulsion::build_propulsors(&cfg.propulsors, &surface_names)?;
         let motor_channels: Vec<usize> = propulsors.iter().map(|p| p.channel).collect();
         let ground = cfg.ground.as_ref().map(|g| g.build(&mass)).transpose()?;
         let contacts = ground.iter().flat_map(|g| g.contacts.iter().enumerate());
@@ -153,9 +218,13 @@ impl Vehicle {
                 Some(surface.channel)
             }
         };
+        let hover_hold = holds("hover_hold", &trim.hover_hold, &actuators)?;
+        let cruise_hold = holds("cruise_hold", &trim.cruise_hold, &actuators)?;
         Ok(Vehicle {
             cruise_airspeed_mps,
             pitch_trim_channel,
+            hover_hold,
+            cruise_hold,
             name: cfg.name.clone(),
             source: cfg.source.clone(),
             mass,
@@ -361,6 +430,7 @@ const BUILTIN: &[(&str, &str)] = &[
     ("aerosonde", include_str!("../airframes/aerosonde.toml")),
     ("bizjet", include_str!("../airframes/bizjet.toml")),
     ("cessna172", include_str!("../airframes/cessna172.toml")),
+    ("quadplane", include_str!("../airframes/quadplane.toml")),
 ];
 
 /// Text of a built-in airframe.

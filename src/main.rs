@@ -578,6 +578,15 @@ fn trim(c: &Condition, json: bool, write_scenario: Option<&std::path::Path>) -> 
             t.channels[ch]
         );
     }
+    for &ch in &t.held_channels {
+        let _ = writeln!(
+            r,
+            "  channel {ch:2} ({}): {:+.6} (held by the airframe's [trim] {})",
+            vehicle.channel_label(ch),
+            t.channels[ch],
+            if t.hover { "hover_hold" } else { "cruise_hold" }
+        );
+    }
     if !t.hover {
         for ch in (0..sim::CHANNELS).filter(|&ch| trim::held_for_pitch_trim(vehicle, ch)) {
             let _ = writeln!(
@@ -729,6 +738,10 @@ fn trim_failure(vehicle: &Vehicle, t: &sixdof::sim::trim::Trim) -> String {
         .map(|l| match *l {
             TrimLimit::Alpha(a) => format!("alpha at its {:.0} deg search limit", a.to_degrees()),
             TrimLimit::Beta(b) => format!("beta at its {:.0} deg search limit", b.to_degrees()),
+            TrimLimit::Bank(p) => format!(
+                "bank at its {:.0} deg search limit (no rudder to balance the yaw)",
+                p.to_degrees()
+            ),
             TrimLimit::Channel(ch, u) => {
                 format!("channel {ch} ({}) at {u:+.0}", vehicle.channel_label(ch))
             }

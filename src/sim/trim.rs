@@ -16,6 +16,11 @@
 //! Multirotor hover: level, at rest, the unknowns are the motor commands; the same residuals.
 //! With more channels than independent equations (two ailerons, four rotors) the solver
 //! keeps the solution nearest its symmetric start.
+//!
+//! A VTOL is both: its airframe file says which channels each trim holds instead of solving
+//! for them (`[trim] hover_hold`, `cruise_hold`: the pusher off in a hover, the lift rotors
+//! off in cruise, the tilt servos upright or forward), and a hover trim of a vehicle with
+//! aerodynamics is asked for with airspeed 0.
 
 use super::solve::least_squares;
 use super::world::{CHANNELS, ChannelCommands, World};
@@ -44,6 +49,8 @@ pub struct Trim {
     pub channels: ChannelCommands,
     /// Channels the trim solved for.
     pub trimmed_channels: Vec<usize>,
+    /// Channels the airframe holds in this trim (`[trim] hover_hold` / `cruise_hold`).
+    pub held_channels: Vec<usize>,
     pub airspeed_mps: f64,
     pub alpha_rad: f64,
     pub beta_rad: f64,
@@ -69,6 +76,8 @@ pub enum TrimLimit {
     Alpha(f64),
     /// Sideslip, rad, at the search bound.
     Beta(f64),
+    /// Bank angle, rad, at the search bound (a vehicle without a rudder).
+    Bank(f64),
     /// A channel at -1, 0 (motor) or +1: (channel, command).
     Channel(usize, f64),
 }
@@ -166,10 +175,24 @@ pub fn trim(world: &World, req: &TrimRequest) -> Trim {
     };
     let g = earth.gravity_e(&position_e).norm();
 
-    // unknowns: [alpha, beta, channels...] (alpha, beta unused in hover)
+    // unknowns: [alpha, beta, (phi), channels...] (alpha, beta unused in hover; phi only
+    // for a vehicle without a rudder, see `free_bank`)
+    let bank = !hover && free_bank(vehicle, &trimmed_channels);
+    let lead = if hover {
+        0
+    } else if bank {
+        3
+    } else {
+        2
+    };
     let mut x0 = vec![3f64.to_radians(), 0.0];
     let mut lower = vec![-15f64.to_radians(), -20f64.to_radians()];
     let mut upper = vec![25f64.to_radians(), 20f64.to_radians()];
+    if bank {
+        x0.push(0.0);
+        lower.push(-BANK_LIMIT_RAD);
+        upper.push(BANK_LIMIT_RAD);
+    }
     for &ch in &trimmed_channels {
         let motor = actuators.role(ch) == ChannelRole::Motor;
         x0.push(if motor { 0.5 } else { 0.0 });
@@ -186,13 +209,25 @@ pub fn trim(world: &World, req: &TrimRequest) -> Trim {
         let (alpha, beta, cmds) = if hover {
             (0.0, 0.0, x)
         } else {
-            (x[0], x[1], &x[2..])
+            (x[0], x[1], &x[lead..])
         };
+        let phi_given = bank.then(|| x[2]);
         let mut channels = [0.0; CHANNELS];
+        for &(ch, u) in held(vehicle, hover) {
+            channels[ch] = u;
+        }
         for (k, &ch) in trimmed_channels.iter().enumerate() {
             channels[ch] = cmds[k];
         }
-        let (phi, theta, rates) = attitude_for(v, alpha, beta, req.climb_rad, req.turn_rate_rps, g);
+        let (phi, theta, rates) = attitude_for(
+            v,
+            alpha,
+            beta,
+            req.climb_rad,
+            req.turn_rate_rps,
+            g,
+            phi_given,
+        );
         let attitude_ned = quat_from_euler(phi, theta, req.heading_rad);
         let state = RigidBodyState {
             position_e,
@@ -230,17 +265,18 @@ pub fn trim(world: &World, req: &TrimRequest) -> Trim {
         if !(near(v, lower[k]) || near(v, upper[k])) {
             continue;
         }
-        let offset = if hover { 0 } else { 2 };
         at_limits.push(match k {
             0 if !hover => TrimLimit::Alpha(v),
             1 if !hover => TrimLimit::Beta(v),
-            _ => TrimLimit::Channel(trimmed_channels[k - offset], v),
+            2 if bank => TrimLimit::Bank(v),
+            _ => TrimLimit::Channel(trimmed_channels[k - lead], v),
         });
     }
     Trim {
         hover,
         channels,
         trimmed_channels,
+        held_channels: held(vehicle, hover).iter().map(|&(ch, _)| ch).collect(),
         at_limits,
         airspeed_mps: v,
         alpha_rad: alpha,
@@ -260,11 +296,17 @@ pub fn trim(world: &World, req: &TrimRequest) -> Trim {
 /// airframe names it as its pitch-trim surface, and then the channels whose surfaces move
 /// only the elevator stay at zero instead (as FLIGHT trims its business jet with the
 /// stabilator, Stengel, *Flight Dynamics*, 2004, sec. 3.6).
+///
+/// The channels the airframe holds for this trim (`[trim] hover_hold` / `cruise_hold`) are
+/// not solved for.
 pub fn trimmed_channels(vehicle: &crate::airframe::Vehicle, hover: bool) -> Vec<usize> {
     let actuators = &vehicle.actuators;
     let pitch_trim = vehicle.pitch_trim_channel;
     let mut out = Vec::new();
     for ch in 0..CHANNELS {
+        if held(vehicle, hover).iter().any(|&(c, _)| c == ch) {
+            continue;
+        }
         match actuators.role(ch) {
             ChannelRole::Motor => out.push(ch),
             ChannelRole::Servo if !hover => {
@@ -284,6 +326,15 @@ pub fn trimmed_channels(vehicle: &crate::airframe::Vehicle, hover: bool) -> Vec<
     out
 }
 
+/// The `(channel, command)` pairs the airframe holds in a hover (`hover`) or a flight trim.
+pub fn held(vehicle: &crate::airframe::Vehicle, hover: bool) -> &[(usize, f64)] {
+    if hover {
+        &vehicle.hover_hold
+    } else {
+        &vehicle.cruise_hold
+    }
+}
+
 /// True when `ch` is a channel a flight trim holds at zero because the airframe trims pitch
 /// with another surface: its surfaces move only the elevator.
 pub fn held_for_pitch_trim(vehicle: &crate::airframe::Vehicle, ch: usize) -> bool {
@@ -298,7 +349,25 @@ pub fn held_for_pitch_trim(vehicle: &crate::airframe::Vehicle, ch: usize) -> boo
         && on_ch.all(|s| s.mix[1] != 0.0 && s.mix[0] == 0.0 && s.mix[2] == 0.0)
 }
 
-/// Bank, pitch and body rates of steady flight (Stevens & Lewis eq. 3.6-3, 3.6-5, 3.6-6).
+/// Largest bank a trim without a rudder may use, rad.
+const BANK_LIMIT_RAD: f64 = 0.3490658503988659; // 20 deg
+
+/// Whether a flight trim solves for the bank angle: when none of the steering channels it
+/// solves for moves a rudder. With a rudder, bank follows from the coordinated-turn
+/// constraint and the rudder and sideslip balance side force and yaw (Stevens & Lewis
+/// sec. 3.6); without one (a flying wing, PX4's standard VTOL), steady straight flight
+/// against an asymmetric moment (the propeller's torque and rolling moment) needs a little
+/// bank with its sideslip, so the bank is an unknown instead.
+fn free_bank(vehicle: &crate::airframe::Vehicle, trimmed: &[usize]) -> bool {
+    !vehicle
+        .actuators
+        .surfaces()
+        .iter()
+        .any(|s| s.mix[2] != 0.0 && trimmed.contains(&s.channel))
+}
+
+/// Bank, pitch and body rates of steady flight (Stevens & Lewis eq. 3.6-3, 3.6-5, 3.6-6);
+/// the bank is `phi_given` when the trim solves for it.
 fn attitude_for(
     v: f64,
     alpha: f64,
@@ -306,13 +375,16 @@ fn attitude_for(
     gamma: f64,
     psi_dot: f64,
     g: f64,
+    phi_given: Option<f64>,
 ) -> (f64, f64, Vec3) {
     if v <= 0.0 {
         return (0.0, 0.0, Vec3::zeros());
     }
     // coordinated turn: bank angle
     let gg = psi_dot * v / g;
-    let phi = if gg == 0.0 {
+    let phi = if let Some(phi) = phi_given {
+        phi
+    } else if gg == 0.0 {
         0.0
     } else {
         let (ta, sb, cb) = (alpha.tan(), beta.sin(), beta.cos());
@@ -378,7 +450,7 @@ pub fn scenario_toml(
         t.rates_rps.y.to_degrees(),
         t.rates_rps.z.to_degrees()
     );
-    for &ch in &t.trimmed_channels {
+    for &ch in t.trimmed_channels.iter().chain(&t.held_channels) {
         let _ = writeln!(
             s,
             "\n[[controls]]\nchannel = {ch}\nkind = \"constant\"\nvalue = {:?}",
