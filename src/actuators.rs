@@ -190,6 +190,16 @@ impl SurfaceConfig {
     /// [-180, 0); scale and offset finite; rate limit > 0 if given; time constant >= 0; mix
     /// finite with at least one non-zero entry.
     pub fn build(&self, index: usize) -> Result<Surface, ValidationError> {
+        self.build_read(index, false)
+    }
+
+    /// As [`SurfaceConfig::build`]; `read_elsewhere`: something besides the aerodynamics reads
+    /// the deflection (a propulsor's tilt), so the mix may be empty.
+    pub fn build_read(
+        &self,
+        index: usize,
+        read_elsewhere: bool,
+    ) -> Result<Surface, ValidationError> {
         let k = |key: &str| format!("{}[{index}].{key}", SurfaceConfig::ARRAY);
         if self.channel >= CHANNELS {
             return Err(ValidationError::new(
@@ -225,10 +235,11 @@ impl SurfaceConfig {
         for (name, v) in names.iter().zip(mix) {
             check(k(&format!("mix.{name}")), true, v, "finite")?;
         }
-        if mix.iter().all(|v| *v == 0.0) {
+        if mix.iter().all(|v| *v == 0.0) && !read_elsewhere {
             return Err(ValidationError::new(
                 k("mix"),
-                "drives no deflection: give at least one of aileron, elevator, rudder, flap, \
+                "drives no deflection and tilts no propulsor: name it in a propulsor's \
+                 `tilt.servo`, or give at least one of aileron, elevator, rudder, flap, \
                  stabilator",
             ));
         }
@@ -267,6 +278,16 @@ impl Actuators {
         surfaces: &[SurfaceConfig],
         motor_channels: &[usize],
     ) -> Result<Actuators, ValidationError> {
+        Actuators::with_servos(surfaces, motor_channels, &[])
+    }
+
+    /// As [`Actuators::new`], with the names of the surfaces whose deflection something
+    /// besides the aerodynamics reads (tilt servos): their mix may be empty.
+    pub fn with_servos(
+        surfaces: &[SurfaceConfig],
+        motor_channels: &[usize],
+        read_elsewhere: &[&str],
+    ) -> Result<Actuators, ValidationError> {
         let mut role = [ChannelRole::Unused; CHANNELS];
         for &c in motor_channels {
             if let Some(r) = role.get_mut(c) {
@@ -275,7 +296,7 @@ impl Actuators {
         }
         let mut built = Vec::with_capacity(surfaces.len());
         for (i, cfg) in surfaces.iter().enumerate() {
-            let s = cfg.build(i)?;
+            let s = cfg.build_read(i, read_elsewhere.contains(&cfg.name.as_str()))?;
             if role[s.channel] == ChannelRole::Motor {
                 return Err(ValidationError::new(
                     format!("{}[{i}].channel", SurfaceConfig::ARRAY),

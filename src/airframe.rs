@@ -167,7 +167,11 @@ impl Vehicle {
         let brakes: Vec<(usize, usize)> = contacts
             .filter_map(|(i, c)| c.brake_channel.map(|ch| (i, ch)))
             .collect();
-        let actuators = Actuators::new(&cfg.surfaces, &motor_channels)?
+        let tilt_servos: Vec<&str> = propulsors
+            .iter()
+            .filter_map(|p| p.tilt.map(|t| surface_names[t.surface]))
+            .collect();
+        let actuators = Actuators::with_servos(&cfg.surfaces, &motor_channels, &tilt_servos)?
             .with_ground_channels(&steering, &brakes)?;
         let launcher = cfg
             .launcher
@@ -431,6 +435,7 @@ const BUILTIN: &[(&str, &str)] = &[
     ("bizjet", include_str!("../airframes/bizjet.toml")),
     ("cessna172", include_str!("../airframes/cessna172.toml")),
     ("quadplane", include_str!("../airframes/quadplane.toml")),
+    ("tiltrotor", include_str!("../airframes/tiltrotor.toml")),
 ];
 
 /// Text of a built-in airframe.

@@ -738,6 +738,10 @@ fn trim_failure(vehicle: &Vehicle, t: &sixdof::sim::trim::Trim) -> String {
         .map(|l| match *l {
             TrimLimit::Alpha(a) => format!("alpha at its {:.0} deg search limit", a.to_degrees()),
             TrimLimit::Beta(b) => format!("beta at its {:.0} deg search limit", b.to_degrees()),
+            TrimLimit::Attitude(a) => format!(
+                "hover attitude at its {:.0} deg search limit",
+                a.to_degrees()
+            ),
             TrimLimit::Bank(p) => format!(
                 "bank at its {:.0} deg search limit (no rudder to balance the yaw)",
                 p.to_degrees()

@@ -51,6 +51,7 @@ pub fn trim_json(world: &World, req: &TrimRequest, alt_m: f64, t: &Trim) -> Valu
             TrimLimit::Alpha(a) => json!({"unknown": "alpha", "value_deg": a.to_degrees()}),
             TrimLimit::Beta(b) => json!({"unknown": "beta", "value_deg": b.to_degrees()}),
             TrimLimit::Bank(p) => json!({"unknown": "phi", "value_deg": p.to_degrees()}),
+            TrimLimit::Attitude(a) => json!({"unknown": "attitude", "value_deg": a.to_degrees()}),
             TrimLimit::Channel(ch, u) => json!({
                 "unknown": "channel",
                 "channel": ch,

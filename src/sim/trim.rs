@@ -20,7 +20,9 @@
 //! A VTOL is both: its airframe file says which channels each trim holds instead of solving
 //! for them (`[trim] hover_hold`, `cruise_hold`: the pusher off in a hover, the lift rotors
 //! off in cruise, the tilt servos upright or forward), and a hover trim of a vehicle with
-//! aerodynamics is asked for with airspeed 0.
+//! aerodynamics is asked for with airspeed 0. A vehicle whose rotors tilt hovers with the
+//! tilt it is held at, which need not be upright: its hover trim solves for pitch and
+//! roll as well.
 
 use super::solve::least_squares;
 use super::world::{CHANNELS, ChannelCommands, World};
@@ -78,6 +80,8 @@ pub enum TrimLimit {
     Beta(f64),
     /// Bank angle, rad, at the search bound (a vehicle without a rudder).
     Bank(f64),
+    /// A hover's pitch or roll, rad, at the search bound (a vehicle with tilting rotors).
+    Attitude(f64),
     /// A channel at -1, 0 (motor) or +1: (channel, command).
     Channel(usize, f64),
 }
@@ -178,8 +182,11 @@ pub fn trim(world: &World, req: &TrimRequest) -> Trim {
     // unknowns: [alpha, beta, (phi), channels...] (alpha, beta unused in hover; phi only
     // for a vehicle without a rudder, see `free_bank`)
     let bank = !hover && free_bank(vehicle, &trimmed_channels);
+    // a hover of a vehicle whose rotors tilt: its held tilt need not be upright, so the
+    // hover attitude (pitch, roll) is solved for too
+    let tilted_hover = hover && vehicle.propulsors.iter().any(|p| p.tilt.is_some());
     let lead = if hover {
-        0
+        if tilted_hover { 2 } else { 0 }
     } else if bank {
         3
     } else {
@@ -199,7 +206,16 @@ pub fn trim(world: &World, req: &TrimRequest) -> Trim {
         lower.push(if motor { 0.0 } else { -1.0 });
         upper.push(1.0);
     }
-    let (x0, lower, upper) = if hover {
+    let (x0, lower, upper) = if tilted_hover {
+        // [theta, phi, channels...]
+        let mut x = vec![0.0, 0.0];
+        let mut lo = vec![-HOVER_ATTITUDE_LIMIT_RAD, -HOVER_ATTITUDE_LIMIT_RAD];
+        let mut hi = vec![HOVER_ATTITUDE_LIMIT_RAD, HOVER_ATTITUDE_LIMIT_RAD];
+        x.extend_from_slice(&x0[2..]);
+        lo.extend_from_slice(&lower[2..]);
+        hi.extend_from_slice(&upper[2..]);
+        (x, lo, hi)
+    } else if hover {
         (x0[2..].to_vec(), lower[2..].to_vec(), upper[2..].to_vec())
     } else {
         (x0, lower, upper)
@@ -207,7 +223,7 @@ pub fn trim(world: &World, req: &TrimRequest) -> Trim {
 
     let condition = |x: &[f64]| -> (RigidBodyState, ChannelCommands, [f64; 6]) {
         let (alpha, beta, cmds) = if hover {
-            (0.0, 0.0, x)
+            (0.0, 0.0, &x[lead..])
         } else {
             (x[0], x[1], &x[lead..])
         };
@@ -219,15 +235,19 @@ pub fn trim(world: &World, req: &TrimRequest) -> Trim {
         for (k, &ch) in trimmed_channels.iter().enumerate() {
             channels[ch] = cmds[k];
         }
-        let (phi, theta, rates) = attitude_for(
-            v,
-            alpha,
-            beta,
-            req.climb_rad,
-            req.turn_rate_rps,
-            g,
-            phi_given,
-        );
+        let (phi, theta, rates) = if tilted_hover {
+            (x[1], x[0], Vec3::zeros())
+        } else {
+            attitude_for(
+                v,
+                alpha,
+                beta,
+                req.climb_rad,
+                req.turn_rate_rps,
+                g,
+                phi_given,
+            )
+        };
         let attitude_ned = quat_from_euler(phi, theta, req.heading_rad);
         let state = RigidBodyState {
             position_e,
@@ -266,6 +286,7 @@ pub fn trim(world: &World, req: &TrimRequest) -> Trim {
             continue;
         }
         at_limits.push(match k {
+            0 | 1 if tilted_hover => TrimLimit::Attitude(v),
             0 if !hover => TrimLimit::Alpha(v),
             1 if !hover => TrimLimit::Beta(v),
             2 if bank => TrimLimit::Bank(v),
@@ -348,6 +369,9 @@ pub fn held_for_pitch_trim(vehicle: &crate::airframe::Vehicle, ch: usize) -> boo
         && on_ch.peek().is_some()
         && on_ch.all(|s| s.mix[1] != 0.0 && s.mix[0] == 0.0 && s.mix[2] == 0.0)
 }
+
+/// Largest pitch or roll of a tilting vehicle's hover trim, rad.
+const HOVER_ATTITUDE_LIMIT_RAD: f64 = 0.3490658503988659; // 20 deg
 
 /// Largest bank a trim without a rudder may use, rad.
 const BANK_LIMIT_RAD: f64 = 0.3490658503988659; // 20 deg
