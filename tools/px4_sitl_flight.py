@@ -6,7 +6,8 @@ by you; nothing of PX4 lives in this repository), this script
 
 1. starts `sixdof run --airframe quadx|plane --instance N` (the plant, TCP server 4560+N),
 2. starts PX4 (`bin/px4 -d <build>/etc -w <fresh rootfs> -i N`) with airframe
-   10016_none_iris (quad) or 1030_gazebo-classic_plane (plane) via PX4_SYS_AUTOSTART, and
+   10016_none_iris (quad), 1030_gazebo-classic_plane (plane), 1040_gazebo-classic_standard_vtol
+   (vtol) or 1042_gazebo-classic_tiltrotor (tiltrotor) via PX4_SYS_AUTOSTART, and
    only PX4's documented SITL parameters through PX4_PARAM_<NAME> (see PARAMS below),
 3. listens on PX4's ground-station link (PX4 sends to 127.0.0.1:14550 from 18570+N;
    docs/px4-hil.md, Ground-station link) with pymavlink, sends a GCS heartbeat at 1 Hz,
@@ -16,6 +17,8 @@ by you; nothing of PX4 lives in this repository), this script
      PX4's LOCAL_POSITION_NED), a 4-waypoint square mission, MAV_CMD_NAV_LAND, auto-disarm;
    * plane: a mission of runway takeoff, 2 loiter turns of 100 m radius, 4 waypoints and
      RETURN_TO_LAUNCH; passes when every item was reached and the plane is back near home,
+   * vtol, tiltrotor: VTOL take-off to 20 m, transition, a loiter, a waypoint, VTOL landing
+     with the back-transition (tools/px4_vtol_mission.py says what is scored),
 5. stops PX4 and the plant, copies PX4's ULog next to the plant's CSV in --out, and runs
    tools/ulog_report.py on it (estimator health, sensor health, estimate vs truth).
 
@@ -53,13 +56,15 @@ REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 try:
     from mavgcs import Gcs, Runway, loiter_then_rtl, mav, mavutil, offset_latlon, stop
+    from px4_vtol_mission import fly_vtol
 except ImportError as exc:  # pragma: no cover
     print(f"px4_sitl_flight: pymavlink missing ({exc}); pip install -r tools/requirements.txt",
           file=sys.stderr)
     sys.exit(4)
 
 # Airframe id and the sixdof airframe it flies against (docs/px4-hil.md, Airframes).
-VEHICLES = {"quad": (10016, "quadx"), "plane": (1030, "plane")}
+VEHICLES = {"quad": (10016, "quadx"), "plane": (1030, "plane"),
+            "vtol": (1040, "quadplane"), "tiltrotor": (1042, "tiltrotor")}
 
 # Only PX4's documented SITL parameters, set through rcS's PX4_PARAM_<NAME> hook
 # (ROMFS/px4fmu_common/init.d-posix/rcS "Allow overriding parameters via env variables").
@@ -75,7 +80,7 @@ PARAMS = {
 # Per vehicle. Plane: the mission ends in RETURN_TO_LAUNCH, not a landing pattern, which the
 # fixed-wing default MIS_TKO_LAND_REQ (2, landing required) rejects ("Landing
 # waypoint/pattern required"); 0 = not required.
-VEHICLE_PARAMS = {"quad": {}, "plane": {"MIS_TKO_LAND_REQ": "0"}}
+VEHICLE_PARAMS = {"quad": {}, "plane": {"MIS_TKO_LAND_REQ": "0"}, "vtol": {}, "tiltrotor": {}}
 
 # PX4 custom modes (px4_custom_mode.h): main mode 4 = AUTO, sub modes below.
 PX4_MAIN_AUTO = 4
@@ -354,6 +359,12 @@ def main():
     ap.add_argument("--min-laps", type=float, default=1.9,
                     help="plane loiter laps to pass (default 1.9 of the 2 its time gives in "
                          "still air; fewer fit in it in a wind)")
+    ap.add_argument("--vtol-takeoff-alt", type=float, default=20.0,
+                    help="VTOL: multicopter take-off height before the transition, m")
+    ap.add_argument("--vtol-alt", type=float, default=40.0, help="VTOL: loiter and waypoint height, m")
+    ap.add_argument("--vtol-loiter-radius", type=float, default=80.0, help="VTOL: loiter radius, m")
+    ap.add_argument("--vtol-timeout", type=float, default=600.0,
+                    help="VTOL: wall seconds for the whole mission")
     ap.add_argument("--ready-timeout", type=float, default=120.0)
     ap.add_argument("--out", default="px4_flight_out")
     ap.add_argument("--summary-json", metavar="FILE",
@@ -382,8 +393,12 @@ def main():
             ok = False
         else:
             log(f"ready (PX4 time {g.t_boot_s or 0:.1f} s)")
-            ok = fly_quad(g, args, log, res) if args.vehicle == "quad" else \
-                fly_plane(g, args, log, res)
+            if args.vehicle == "quad":
+                ok = fly_quad(g, args, log, res)
+            elif args.vehicle == "plane":
+                ok = fly_plane(g, args, log, res)
+            else:
+                ok = fly_vtol(g, args, log, res, rel_alt, landed_state)
         res["real_time_factor"] = g.rtf()
         log(f"real-time factor (PX4 time / wall) {res['real_time_factor']:.2f}")
     finally:
