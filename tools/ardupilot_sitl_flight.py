@@ -21,6 +21,8 @@ script
    * plane: a mission of NAV_TAKEOFF (runway), NAV_LOITER_TURNS (2 turns, 100 m radius)
      and NAV_RETURN_TO_LAUNCH, flown in AUTO; passes when the loiter completed 2 laps and
      the plane is back within 200 m of home in RTL,
+   * quadplane (ArduPlane, Q_ENABLE 1, on airframes/quadplane.toml): AUTO with a VTOL
+     take-off, the transition, a loiter turn, then QLAND (fly_quadplane says what passes),
 4. scores ArduPilot's estimate against the plant's truth (the `--log` CSV),
 5. stops both and keeps ArduPilot's dataflash logs (logs/*.BIN) in --out.
 
@@ -47,8 +49,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 try:
-    from mavgcs import (Gcs, Runway, ground_distance_m, loiter_then_rtl, mav, mavutil,
-                        stop)
+    from mavgcs import (VTOL_STATE, Gcs, LoiterLaps, Runway, ground_distance_m,
+                        loiter_then_rtl, mav, mavutil, stop, vtol_sequence_seen, vtol_state)
 except ImportError as exc:  # pragma: no cover
     print(f"ardupilot_sitl_flight: pymavlink missing ({exc}); "
           "pip install -r tools/requirements.txt", file=sys.stderr)
@@ -62,6 +64,9 @@ VEHICLES = {
     "copter": ("arducopter", ["Tools/autotest/default_params/copter.parm",
                               "Tools/autotest/default_params/copter-X.parm"], "quadx"),
     "plane": ("arduplane", ["Tools/autotest/models/plane.parm"], "plane"),
+    # ArduPlane with Q_ENABLE 1 (quad-X lift motors on SERVO5..8), as sim_vehicle.py's
+    # "quadplane" frame loads it
+    "quadplane": ("arduplane", ["Tools/autotest/default_params/quadplane.parm"], "quadplane"),
 }
 # The plant's airframe, not ArduPilot's SITL models, so some defaults describe another
 # aircraft; these set what an owner sets for this one (each with its reason).
@@ -74,11 +79,22 @@ VEHICLE_PARAMS = {
         "AIRSPEED_MIN": 12,
         "AIRSPEED_MAX": 25,
     },
+    "quadplane": {
+        # PX4's Gazebo standard VTOL (airframes/quadplane.toml): trimmed level at 15 m/s on
+        # a quarter of the pusher (sixdof trim quadplane: 0.2475), stall near 7.3 m/s;
+        # quadplane.parm's 25 m/s cruise and 18 m/s assist speed are its own SITL model's.
+        "AIRSPEED_CRUISE": 15,
+        "AIRSPEED_MIN": 11,
+        "AIRSPEED_MAX": 22,
+        "TRIM_THROTTLE": 25,
+        "Q_ASSIST_SPEED": 9,
+    },
 }
 
 # ArduPilot custom modes (ArduCopter/mode.h, ArduPlane/mode.h)
 COPTER_GUIDED, COPTER_LAND = 4, 9
 PLANE_AUTO = 10
+PLANE_QLAND = 20
 
 HOME = (47.397742, 8.545594, 488.0)  # the same home as the PX4 runs (deg, deg, m)
 
@@ -251,6 +267,70 @@ def fly_plane(g, args, log, res):
     return loiter_then_rtl(g, rw, loiter_c, 100.0, 2, 2, "RTL", log, res)
 
 
+def fly_quadplane(g, args, log, res):
+    """AUTO: NAV_VTOL_TAKEOFF to 20 m (a vertical climb in its Q position hold), the
+    transition on to a waypoint, one NAV_LOITER_TURNS of 80 m, a waypoint back toward home;
+    then QLAND (the vertical landing with its back-transition) at that waypoint. Scored by
+    the VTOL states ArduPlane reports (multicopter, transition, fixed wing, back to
+    multicopter: QLAND has no back-transition state of its own), the climb to 20 m before
+    the transition, the loiter's lap, the landing within 20 m of the QLAND point and
+    auto-disarm."""
+    rw = Runway(g)
+    f = mav.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+    loiter_c = rw.ahead(500, 0)
+    back = rw.ahead(60, 0)
+    items = [(mav.MAV_FRAME_GLOBAL, mav.MAV_CMD_NAV_WAYPOINT, 0, 0, 0, 0, rw.lat0, rw.lon0, 0.0),
+             (f, mav.MAV_CMD_NAV_VTOL_TAKEOFF, 0, 0, 0, 0, rw.lat0, rw.lon0, 20.0),
+             (f, mav.MAV_CMD_NAV_WAYPOINT, 0, 0, 0, 0, *rw.ahead(250, 0), 40.0),
+             (f, mav.MAV_CMD_NAV_LOITER_TURNS, 1.0, 0, 80.0, 0, *loiter_c, 40.0),
+             (f, mav.MAV_CMD_NAV_WAYPOINT, 0, 0, 0, 0, *back, 30.0),
+             (f, mav.MAV_CMD_NAV_LOITER_UNLIM, 0, 0, 0, 0, *back, 30.0)]
+    if not g.upload_mission(items):
+        log("mission upload failed")
+        return False
+    log("mission uploaded: VTOL take-off to 20 m, waypoint, 1 loiter turn r 80 m, waypoint "
+        "60 m from home, then QLAND there")
+    if not g.arm(15) or not set_mode(g, PLANE_AUTO, log):
+        return False
+    states, laps = [], LoiterLaps(loiter_c, 80.0)
+    climb = {"q_max_alt_m": 0.0}
+
+    def watch(until):
+        def cond():
+            s = vtol_state(g)
+            if s is not None and (not states or states[-1] != s):
+                states.append(s)
+                log(f"vtol state {VTOL_STATE.get(s, s)} at height {rel_alt(g):.1f} m, mode {g.mode}")
+            # the climb: in multicopter flight before the first transition (ArduPlane
+            # reports FW while it waits on the ground in AUTO)
+            if s == mav.MAV_VTOL_STATE_MC and mav.MAV_VTOL_STATE_TRANSITION_TO_FW not in states:
+                climb["q_max_alt_m"] = max(climb["q_max_alt_m"], rel_alt(g))
+            mc, gp = g.last.get("MISSION_CURRENT"), g.last.get("GLOBAL_POSITION_INT")
+            if mc is not None and gp is not None and mc.seq == 3:
+                laps.update(gp)
+            return until()
+        return cond
+
+    ok = g.wait(watch(lambda: max(g.reached, default=-1) >= 4), 600, "the last waypoint")
+    ok = ok and set_mode(g, PLANE_QLAND, log)
+    landed = ok and g.wait(watch(lambda: not g.armed), 240, "QLAND landed and disarmed")
+    names = [VTOL_STATE.get(s, str(s)) for s in states]
+    res["vtol_states"] = "-".join(names)
+    # ArduPlane's QLAND goes from FW to MC without a TRANSITION_TO_MC state
+    res["vtol_sequence_ok"] = vtol_sequence_seen(names, ("MC", "TRANSITION_TO_FW", "FW", "MC"))
+    res["q_climb_max_m"] = climb["q_max_alt_m"]
+    res["mission_reached"] = sorted(g.reached)
+    res["loiter_laps"] = laps.laps
+    res["loiter_radius_mean_m"] = laps.mean_radius_m
+    res["land_dist_m"] = g.distance_from_m(*back)
+    res["landed_disarmed"] = landed
+    log(f"vtol states {res['vtol_states']}, Q climb to {climb['q_max_alt_m']:.1f} m, reached "
+        f"{res['mission_reached']}, loiter {laps.laps:.2f} laps r {laps.mean_radius_m:.1f} m, "
+        f"landed {res['land_dist_m']:.1f} m from the QLAND point, disarmed {landed}")
+    return landed and res["vtol_sequence_ok"] and climb["q_max_alt_m"] > 18.0 \
+        and laps.laps >= 0.9 and res["land_dist_m"] < 20.0
+
+
 def truth_hold(csv_path, t0, seconds, alt):
     """The plant's true height above its start (m) over the hold window: max |h - alt|.
     ArduPilot's clock follows the plant's (lockstep on the JSON timestamp): the CSV's t_s and
@@ -367,8 +447,8 @@ def main():
             log("ArduPilot never became ready; see ardupilot.log and sixdof.log in " + out)
         else:
             log(f"ready (ArduPilot time {g.t_boot_s or 0:.1f} s)")
-            ok = fly_copter(g, args, log, res) if args.vehicle == "copter" else \
-                fly_plane(g, args, log, res)
+            fly = {"copter": fly_copter, "plane": fly_plane, "quadplane": fly_quadplane}
+            ok = fly[args.vehicle](g, args, log, res)
         res["real_time_factor"] = g.rtf()
         log(f"real-time factor (ArduPilot time / wall) {res['real_time_factor']:.2f}")
     finally:

@@ -22,6 +22,21 @@ from pymavlink.dialects.v20 import common as mav  # noqa: E402
 R_EARTH_M = 6378137.0  # WGS-84 a; waypoint offsets of < 1 km only (flat-Earth placing)
 
 
+# EXTENDED_SYS_STATE.vtol_state (MAV_VTOL_STATE), PX4's and ArduPlane's alike.
+VTOL_STATE = {0: "UNDEFINED", 1: "TRANSITION_TO_FW", 2: "TRANSITION_TO_MC", 3: "MC", 4: "FW"}
+
+
+def vtol_state(g):
+    e = g.last.get("EXTENDED_SYS_STATE")
+    return e.vtol_state if e else None
+
+
+def vtol_sequence_seen(names, want=("MC", "TRANSITION_TO_FW", "FW", "TRANSITION_TO_MC", "MC")):
+    """Whether the VTOL states `want` were seen in that order among `names`."""
+    it = iter(names)
+    return all(w in it for w in want)
+
+
 def offset_latlon(lat_deg, lon_deg, north_m, east_m):
     """lat/lon (deg) of a point north_m, east_m (m) from (lat_deg, lon_deg), flat Earth."""
     lat = lat_deg + math.degrees(north_m / R_EARTH_M)

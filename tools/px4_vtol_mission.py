@@ -15,14 +15,7 @@ and disarmed. The ULog is scored by tools/ulog_report.py as every flight's.
 
 import math
 
-from mavgcs import LoiterLaps, mav, offset_latlon
-
-VTOL_STATE = {0: "UNDEFINED", 1: "TRANSITION_TO_FW", 2: "TRANSITION_TO_MC", 3: "MC", 4: "FW"}
-
-
-def vtol_state(g):
-    e = g.last.get("EXTENDED_SYS_STATE")
-    return e.vtol_state if e else None
+from mavgcs import VTOL_STATE, LoiterLaps, mav, offset_latlon, vtol_sequence_seen, vtol_state
 
 
 def fly_vtol(g, args, log, res, rel_alt, landed_state):
@@ -73,9 +66,7 @@ def fly_vtol(g, args, log, res, rel_alt, landed_state):
     done = g.wait(watch, args.vtol_timeout, "landed and disarmed after the mission")
     names = [VTOL_STATE.get(s, str(s)) for s in states]
     res["vtol_states"] = "-".join(names)
-    want = ["MC", "TRANSITION_TO_FW", "FW", "TRANSITION_TO_MC", "MC"]
-    it = iter(names)
-    res["vtol_sequence_ok"] = all(w in it for w in want)
+    res["vtol_sequence_ok"] = vtol_sequence_seen(names)
     res["mc_climb_max_m"] = climb["mc_max_alt_m"]
     res["mission_reached"] = sorted(g.reached)
     res["loiter_laps"] = laps.laps
