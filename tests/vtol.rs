@@ -299,3 +299,49 @@ fn bad_tilts_and_holds_name_their_key() {
     .to_string();
     assert!(err.contains("propulsors[0].tilt"), "{err}");
 }
+
+/// The quadplane's derived aerodynamics against the model they were derived from: PX4's
+/// four Gazebo LiftDragPlugin segments, evaluated by tools/liftdrag_derivatives.py
+/// (`--reference-csv`, tests/data/quadplane_liftdrag_reference.csv) at 25 conditions
+/// around the 15 m/s cruise: alpha -6..10 deg, beta +-5 deg, body rates up to 0.5 rad/s,
+/// aileron +-0.1 rad, elevator -0.3..0.1 rad, 10 and 22 m/s, two combined. The static
+/// curves are the segments' own (tables); the rest is linear, against segments whose
+/// local flow angles and dynamic pressures are not, so the bound is 3 % of the force
+/// (moment) magnitude plus 0.05 N (0.03 N m). Measured: the static and control conditions
+/// agree to 1e-4 N; the worst are 5 deg of sideslip, 0.68 N of 59.8 N (1.1 %: the segments'
+/// cos^3 beta lift) and 0.028 N m of 2.26 N m.
+#[test]
+fn the_quadplane_aero_matches_the_gazebo_segments_it_came_from() {
+    use sixdof::aero::{AeroInput, Deflections, forces};
+    let w = world_over("quadplane", 100.0, 0.0).unwrap();
+    let model = w.vehicle().aero.as_ref().expect("aero");
+    let table = common::Table::read("tests/data/quadplane_liftdrag_reference.csv");
+    let (mut worst_f, mut worst_m): (f64, f64) = (0.0, 0.0);
+    for row in &table.rows {
+        let c = |name: &str| row[table.col(name)];
+        let (a, b) = (c("alpha_deg").to_radians(), c("beta_deg").to_radians());
+        let v = c("v_mps");
+        let out = forces(
+            model,
+            &AeroInput {
+                v_air_b: Vec3::new(a.cos() * b.cos(), b.sin(), a.sin() * b.cos()) * v,
+                omega_b: Vec3::new(c("p_rps"), c("q_rps"), c("r_rps")),
+                alpha_dot_rps: 0.0,
+                density_kgpm3: 1.2041,
+                speed_of_sound_mps: 340.0,
+                deflections: Deflections {
+                    aileron_rad: c("aileron_rad"),
+                    elevator_rad: c("elevator_rad"),
+                    ..Deflections::default()
+                },
+            },
+        );
+        let f = Vec3::new(c("fx_n"), c("fy_n"), c("fz_n"));
+        let m = Vec3::new(c("mx_nm"), c("my_nm"), c("mz_nm"));
+        let (ef, em) = ((out.force_b - f).norm(), (out.moment_b - m).norm());
+        worst_f = worst_f.max(ef / (0.03 * f.norm() + 0.05));
+        worst_m = worst_m.max(em / (0.03 * m.norm() + 0.03));
+    }
+    assert!(worst_f <= 1.0, "force error {worst_f} of its bound");
+    assert!(worst_m <= 1.0, "moment error {worst_m} of its bound");
+}

@@ -27,7 +27,11 @@ likewise with cda_stall; lift along span x v_plane, drag along -v_plane; no forc
 flow comes from behind (forward . v <= 0). Moments about the CG: cp x F (cma = 0 here).
 
 Usage: tools/liftdrag_derivatives.py standard_vtol [--airspeed 18] [--alpha-deg 0]
-Prints the `[aero]` keys (TOML) and a check of the linear model against the segment model.
+    [--reference-csv FILE]
+Prints the `[aero]` keys (TOML); --reference-csv also writes the segment model's body force
+and moment about the CG at a set of flight conditions around the given one (airspeed,
+alpha, beta, body rates, equivalent aileron and elevator), the reference tests/vtol.rs holds
+the derived model to.
 """
 
 import argparse
@@ -139,6 +143,7 @@ def main():
                     help="CG from base_link, FLU, m")
     ap.add_argument("--s-ref", type=float, default=1.0)
     ap.add_argument("--b-ref", type=float, default=2.144)
+    ap.add_argument("--reference-csv", help="also write reference forces and moments here")
     args = ap.parse_args()
     segs = SEGMENTS[args.model]
     S, b = args.s_ref, args.b_ref
@@ -181,12 +186,50 @@ def main():
     print(f"cl0 = {{ alpha_deg = {fmt(grid)}, value = {fmt([r[0] for r in rows])} }}")
     print(f"cd0 = {{ alpha_deg = {fmt(grid)}, value = {fmt([r[1] for r in rows])} }}")
     print(f"cm0 = {{ alpha_deg = {fmt(grid)}, value = {fmt([r[4] for r in rows])} }}")
+    if args.reference_csv:
+        write_reference(args.reference_csv, segs, rho, cg, V, a0)
     names = ["cl", "cd", "cy", "croll", "cm", "cn"]
     for label, dv, keep in (("beta", d_beta, (2, 3, 5)), ("p", d_p, (2, 3, 5)),
                             ("q", d_q, (0, 4)), ("r", d_r, (2, 3, 5)),
                             ("aileron", d_ail, (2, 3, 5)), ("elevator", d_elev, (0, 1, 4))):
         for i in keep:
             print(f"{names[i]}_{label} = {dv[i]:.6g}")
+
+
+def write_reference(path, segs, rho, cg, V, alpha0):
+    """Body force (N) and moment (N m) about the CG, FRD, of the segment model at a grid
+    of conditions around (V, alpha0): one variable at a time and a few together."""
+    import csv as _csv
+    rows = []
+    base = dict(v=V, alpha_deg=math.degrees(alpha0), beta_deg=0.0, p=0.0, q=0.0, r=0.0,
+                aileron_rad=0.0, elevator_rad=0.0)
+    cases = [{}]
+    for a in (-6, -3, 3, 6, 10):
+        cases.append({"alpha_deg": a})
+    for b in (-5, -2, 2, 5):
+        cases.append({"beta_deg": b})
+    for k, vals in (("p", (-0.5, 0.5)), ("q", (-0.3, 0.3)), ("r", (-0.3, 0.3)),
+                    ("aileron_rad", (-0.1, 0.1)), ("elevator_rad", (-0.3, -0.1, 0.1))):
+        for x in vals:
+            cases.append({k: x})
+    cases += [{"v": 10.0}, {"v": 22.0}, {"alpha_deg": 5, "q": 0.2, "elevator_rad": -0.2},
+              {"beta_deg": 3, "p": 0.3, "r": -0.2, "aileron_rad": 0.05}]
+    for c in cases:
+        d = dict(base, **c)
+        a, b = math.radians(d["alpha_deg"]), math.radians(d["beta_deg"])
+        v = d["v"] * np.array([math.cos(a) * math.cos(b), math.sin(b), math.sin(a) * math.cos(b)])
+        # equivalent deflections, trailing edge down: the joints' positive angle is up
+        joints = {"right_elevon": -d["aileron_rad"], "left_elevon": d["aileron_rad"],
+                  "elevator": -d["elevator_rad"]}
+        f, m = wrench_frd(segs, v, np.array([d["p"], d["q"], d["r"]]), rho, joints, cg)
+        rows.append([d[k] for k in base] + list(f) + list(m))
+    with open(path, "w", newline="") as fh:
+        w = _csv.writer(fh)
+        w.writerow(["v_mps", "alpha_deg", "beta_deg", "p_rps", "q_rps", "r_rps",
+                    "aileron_rad", "elevator_rad", "fx_n", "fy_n", "fz_n", "mx_nm", "my_nm",
+                    "mz_nm"])
+        for r in rows:
+            w.writerow([repr(float(x)) for x in r])
 
 
 if __name__ == "__main__":
