@@ -44,6 +44,7 @@ fn true_state(world: &World) -> TrueState {
         specific_force_b: a.specific_force_b,
         air_velocity_b: a.air_velocity_b,
         air: a.air,
+        height_agl_m: -a.ned_from_home_m.z,
     }
 }
 

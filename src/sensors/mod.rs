@@ -1,6 +1,6 @@
-//! Sensors: what a real IMU, barometer, magnetometer, pitot and GPS would report, synthesized
-//! from the true state, in SI units (Pa, K, T, m/s^2, rad/s) and the frames of MAVLink's
-//! HIL_SENSOR and HIL_GPS (body FRD, NED). The wire's units (hPa, deg C, gauss) and the
+//! Sensors: what a real IMU, barometer, magnetometer, pitot, GPS and rangefinder would report,
+//! synthesized from the true state, in SI units (Pa, K, T, m/s^2, rad/s, m) and the frames of
+//! MAVLink's HIL_SENSOR, HIL_GPS and DISTANCE_SENSOR (body FRD, NED). The wire's units (hPa, deg C, gauss) and the
 //! HIL_SENSOR bit flags belong to the PX4 link (`crate::link::px4`), which converts at the edge.
 //!
 //! May use: [`crate::atmosphere`], [`crate::config`], [`crate::earth`], [`crate::frames`]
@@ -13,8 +13,8 @@
 //! a new fix. The magnetometer's noise and iron settings are given in gauss in the airframe
 //! file (the unit of the sources they come from) and its reading is in tesla.
 //!
-//! Rates: the IMU samples every step; barometer, magnetometer, pitot and GPS at their own
-//! rates (the step nearest each multiple of the period, see [`noise::Schedule`]).
+//! Rates: the IMU samples every step; barometer, magnetometer, pitot, GPS and rangefinder at
+//! their own rates (the step nearest each multiple of the period, see [`noise::Schedule`]).
 //!
 //! Randomness: one ChaCha8 generator per sensor, all keyed by the run seed and told apart by
 //! their stream number ([`noise::stream_rng`]): same seed, same numbers, bit for bit; a sensor
@@ -86,7 +86,24 @@
 //! fix_type = 3                            # 3D
 //! outage_satellites = 3
 //! outages = [{ start_s = 30.0, end_s = 40.0 }]  # default: none
+//!
+//! [sensors.rangefinder]         # only if the airframe has one; models/lidar/model.sdf
+//! rate_hz = 20.0                          # update_rate
+//! position_b_m = [0.0, 0.0, 0.0]
+//! beam_b = [0.0, 0.0, 1.0]                # body FRD: down
+//! min_range_m = 0.2                       # LaserPlugin min_distance
+//! max_range_m = 35.0                      # ray range max (kSensorMaxDistance)
+//! noise_sigma_m = 0.02                    # ray noise stddev
+//! max_tilt_deg = 90.0                     # from the vertical; ours (a ray has no limit)
+//! kind = "laser"                          # laser | ultrasound | infrared | radar
+//! id = 0                                  # DISTANCE_SENSOR.id
+//! field_of_view_deg = 3.0                 # gazebo_lidar_plugin.h kDefaultFOV; reported only
 //! ```
+//!
+//! The rangefinder measures along its beam to the ground plane of the ground contact (the
+//! horizontal plane through home): `d = h / cos theta`, `h` the sensor's height, `theta` the
+//! beam's angle from the local vertical; outside its range, tilted past `max_tilt_deg` or
+//! pointing up it has no return (see [`rangefinder`]).
 //!
 //! The IMU defaults are Gazebo-classic's since its PR #1065 (2025-03, "Remove random walk
 //! from IMU noise model"). The earlier ADIS16448-class values of its `plane.sdf` are
@@ -108,6 +125,7 @@ pub mod gps;
 pub mod imu;
 pub mod mag;
 pub mod noise;
+pub mod rangefinder;
 
 pub use airspeed::{Airspeed, AirspeedConfig, AirspeedReading};
 pub use baro::{Baro, BaroConfig, BaroReading, pressure_altitude_m};
@@ -115,6 +133,7 @@ pub use faults::{Blockage, SensorFaults};
 pub use gps::{Gps, GpsConfig, GpsOutage, GpsReading};
 pub use imu::{AccelConfig, GyroConfig, Imu, ImuConfig, ImuReading};
 pub use mag::{Mag, MagConfig, MagReading, wmm_field_ned_gauss};
+pub use rangefinder::{Rangefinder, RangefinderConfig, RangefinderKind, RangefinderReading};
 
 use crate::atmosphere::AirState;
 use crate::config::ValidationError;
@@ -143,6 +162,9 @@ pub struct TrueState {
     pub air_velocity_b: Vec3,
     /// The still air at the vehicle.
     pub air: AirState,
+    /// Height of the CG above the ground plane (the horizontal plane through home that the
+    /// ground contact uses), m.
+    pub height_agl_m: f64,
 }
 
 /// A sensor's latest value and whether it was sampled at this step.
@@ -176,9 +198,12 @@ pub struct SensorReadings {
     pub airspeed: Option<Sample<AirspeedReading>>,
     /// GPS report; `updated` when a report is released at this step (after its latency).
     pub gps: Sample<GpsReading>,
+    /// Distance along the rangefinder's beam; None when the airframe has no rangefinder.
+    pub rangefinder: Option<Sample<RangefinderReading>>,
 }
 
-/// `[sensors]`: all sections optional; `airspeed` present only for an airframe with a pitot.
+/// `[sensors]`: all sections optional; `airspeed` present only for an airframe with a pitot,
+/// `rangefinder` only for one with a rangefinder.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SensorsConfig {
@@ -187,6 +212,7 @@ pub struct SensorsConfig {
     pub mag: MagConfig,
     pub airspeed: Option<AirspeedConfig>,
     pub gps: GpsConfig,
+    pub rangefinder: Option<RangefinderConfig>,
 }
 
 impl SensorsConfig {
@@ -205,15 +231,24 @@ impl SensorsConfig {
             a.validate("sensors.airspeed")?;
         }
         self.gps.validate("sensors.gps")?;
+        if let Some(r) = &self.rangefinder {
+            r.validate("sensors.rangefinder")?;
+        }
         Ok(())
     }
 }
 
 impl SensorsConfig {
     /// What the PX4 link adds to [`SensorsConfig::validate`] for a physics step `dt_s`:
-    /// the IMU noise must survive PX4's quantisation ([`ImuConfig::check_px4_quantisation`]).
+    /// the IMU noise must survive PX4's quantisation ([`ImuConfig::check_px4_quantisation`]),
+    /// and the rangefinder's range must fit DISTANCE_SENSOR's centimetres
+    /// ([`RangefinderConfig::check_px4_range`]).
     pub fn check_px4_quantisation(&self, dt_s: f64) -> Result<(), ValidationError> {
-        self.imu.check_px4_quantisation("sensors.imu", dt_s)
+        self.imu.check_px4_quantisation("sensors.imu", dt_s)?;
+        if let Some(r) = &self.rangefinder {
+            r.check_px4_range("sensors.rangefinder")?;
+        }
+        Ok(())
     }
 
     /// Move the origin the sensors' positions are measured from (the CG) by `d`, body FRD,
@@ -229,6 +264,9 @@ impl SensorsConfig {
         shift(&mut self.gps.position_b_m);
         if let Some(a) = &mut self.airspeed {
             shift(&mut a.position_b_m);
+        }
+        if let Some(r) = &mut self.rangefinder {
+            shift(&mut r.position_b_m);
         }
     }
 }
@@ -272,6 +310,7 @@ pub struct Sensors {
     mag: Mag,
     airspeed: Option<Airspeed>,
     gps: Gps,
+    rangefinder: Option<Rangefinder>,
     last: SensorReadings,
     faults: SensorFaults,
     fault_state: faults::FaultState,
@@ -289,6 +328,7 @@ impl Sensors {
             mag: Mag::new(&cfg.mag, seed, dt_s),
             airspeed: cfg.airspeed.as_ref().map(|a| Airspeed::new(a, seed)),
             gps: Gps::new(&cfg.gps, seed, dt_s),
+            rangefinder: cfg.rangefinder.as_ref().map(|r| Rangefinder::new(r, seed)),
             last: SensorReadings {
                 time_s: f64::NAN,
                 imu: Sample::default(),
@@ -296,6 +336,7 @@ impl Sensors {
                 baro: Sample::default(),
                 airspeed: cfg.airspeed.as_ref().map(|_| Sample::default()),
                 gps: Sample::default(),
+                rangefinder: cfg.rangefinder.as_ref().map(|_| Sample::default()),
             },
             faults: SensorFaults::default(),
             fault_state: faults::FaultState::default(),
@@ -348,6 +389,9 @@ impl Sensors {
             update(out, a.sample(s, dt));
         }
         update(&mut r.gps, self.gps.step(s, dt));
+        if let (Some(rf), Some(out)) = (self.rangefinder.as_mut(), r.rangefinder.as_mut()) {
+            update(out, rf.sample(s, dt));
+        }
         if self.faults != SensorFaults::default() || self.fault_state.baro_offset_m != 0.0 {
             self.faults.apply(&mut self.fault_state, r, dt);
         } else {

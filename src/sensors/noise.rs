@@ -36,6 +36,8 @@ pub const STREAM_MAG: u64 = 0x6d61_676e; // "magn"
 pub const STREAM_AIRSPEED: u64 = 0x7069_746f; // "pito"
 /// ChaCha stream of the GPS receiver.
 pub const STREAM_GPS: u64 = 0x676e_7373; // "gnss"
+/// ChaCha stream of the rangefinder.
+pub const STREAM_RANGEFINDER: u64 = 0x726e_6766; // "rngf"
 
 /// The generator of one sensor: key from the run seed, nonce = the sensor's stream.
 pub fn stream_rng(seed: u64, stream: u64) -> ChaCha8Rng {

@@ -32,7 +32,8 @@ pub fn air_at_home() -> AirState {
     us1976(HOME_ALT_M, 0.0)
 }
 
-/// At rest at home with attitude `q`: the specific force is minus gravity, in body axes.
+/// At rest at home with attitude `q`: the specific force is minus gravity, in body axes; the
+/// CG on the ground plane.
 pub fn at_rest(t: f64, q: Quat) -> TrueState {
     TrueState {
         time_s: t,
@@ -44,6 +45,7 @@ pub fn at_rest(t: f64, q: Quat) -> TrueState {
         specific_force_b: q.inverse_transform_vector(&Vec3::new(0.0, 0.0, -g_local())),
         air_velocity_b: Vec3::zeros(),
         air: air_at_home(),
+        height_agl_m: 0.0,
     }
 }
 

@@ -152,8 +152,9 @@ impl World {
         }
     }
 
-    /// What the sensors see: the true state at the CG (the frozen state after a stop).
-    pub(super) fn true_state(&self) -> TrueState {
+    /// What the sensors see: the true state at the CG (the frozen state after a stop), with
+    /// its height above the ground plane of the ground contact.
+    pub fn true_state(&self) -> TrueState {
         let a = self.aux();
         TrueState {
             time_s: self.time_s(),
@@ -165,6 +166,7 @@ impl World {
             specific_force_b: a.specific_force_b,
             air_velocity_b: a.air_velocity_b,
             air: a.air,
+            height_agl_m: self.height_agl_m(&self.state),
         }
     }
 }
