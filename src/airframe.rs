@@ -1,5 +1,7 @@
 //! The airframe file: one TOML per vehicle under `airframes/`, SI units, the unit in every
-//! key name, unknown keys rejected. It builds the validated [`Vehicle`] the world flies.
+//! key name, unknown keys rejected. It builds the validated [`Vehicle`] the world flies. A
+//! file with `extends = "BASE"` is a variant of another airframe: its tables merged over the
+//! base's ([`extends`]).
 //!
 //! May use: [`crate::actuators`], [`crate::aero`], [`crate::atmosphere`],
 //! [`crate::channels`], [`crate::config`], [`crate::dynamics`], [`crate::ground`],
@@ -18,6 +20,9 @@ use crate::propulsion::{self, Propulsor, PropulsorConfig};
 use crate::sensors::SensorsConfig;
 use serde::Deserialize;
 use std::path::Path;
+
+mod extends;
+use extends::{Document, Origin};
 
 /// The airframe file as written.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -83,10 +88,15 @@ pub struct Vehicle {
 }
 
 impl Vehicle {
-    /// Build from airframe text; `file` names it in messages.
+    /// Build from airframe text; `file` names it in messages (a relative `extends` path
+    /// resolves against the current directory).
     pub fn from_toml(file: &str, text: &str) -> Result<Vehicle, ConfigError> {
-        let cfg: AirframeConfig = config::from_str(file, text)?;
-        Vehicle::build(&cfg).map_err(|e| config::locate(file, text, &e))
+        Vehicle::from_document(&Document::load(file, text, Origin::Dir(Path::new(".")))?)
+    }
+
+    /// Build from a (merged) document, errors located in the file that has the key.
+    fn from_document(doc: &Document) -> Result<Vehicle, ConfigError> {
+        Vehicle::build(&doc.parse()?).map_err(|e| doc.locate(&e))
     }
 
     fn build(cfg: &AirframeConfig) -> Result<Vehicle, ValidationError> {
@@ -348,7 +358,8 @@ impl Vehicle {
     /// Load an airframe file.
     pub fn load(path: &Path) -> Result<Vehicle, ConfigError> {
         let text = config::read(path)?;
-        Vehicle::from_toml(&path.display().to_string(), &text)
+        let file = path.display().to_string();
+        Vehicle::from_document(&Document::load(&file, &text, Origin::File(path))?)
     }
 }
 
@@ -357,6 +368,10 @@ const BUILTIN: &[(&str, &str)] = &[
     ("sphere", include_str!("../airframes/sphere.toml")),
     ("brick", include_str!("../airframes/brick.toml")),
     ("quadx", include_str!("../airframes/quadx.toml")),
+    (
+        "quadx_rangefinder",
+        include_str!("../airframes/quadx_rangefinder.toml"),
+    ),
     ("plane", include_str!("../airframes/plane.toml")),
     ("aerosonde", include_str!("../airframes/aerosonde.toml")),
     ("bizjet", include_str!("../airframes/bizjet.toml")),
@@ -396,7 +411,9 @@ impl std::fmt::Display for AirframeError {
 /// is [`AirframeError::Unknown`], whose message lists the built-in names.
 pub fn resolve(name_or_path: &str, dir: &Path) -> Result<Vehicle, AirframeError> {
     if let Some(text) = builtin(name_or_path) {
-        return Vehicle::from_toml(&format!("<built-in airframe {name_or_path}>"), text)
+        let file = format!("<built-in airframe {name_or_path}>");
+        return Document::load(&file, text, Origin::Builtin)
+            .and_then(|doc| Vehicle::from_document(&doc))
             .map_err(AirframeError::Config);
     }
     let path = if dir == Path::new(".") {

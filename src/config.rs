@@ -143,6 +143,21 @@ pub fn locate(file: &str, text: &str, err: &ValidationError) -> ConfigError {
     )
 }
 
+/// How many leading segments of `key_path` the document `text` writes: 2 for
+/// `sensors.imu.x` in a file with `[sensors.imu]` but no `x`, 0 if it writes none of them or
+/// is not TOML. A layered document (an airframe variant over its base) locates an error in
+/// the layer that writes most of its key.
+pub fn written_depth(text: &str, key_path: &str) -> usize {
+    let Ok(doc) = toml_edit::Document::parse(text) else {
+        return 0;
+    };
+    let entries = entries_of(&doc);
+    path_prefixes(key_path)
+        .iter()
+        .rposition(|prefix| entries.iter().any(|e| &e.path == prefix))
+        .map_or(0, |i| i + 1)
+}
+
 /// Read a file; a missing or unreadable file is a ConfigError too, at line 0, column 0 with
 /// an empty key ([`ConfigError::is_unreadable`]), printed without the position:
 /// `PATH: cannot read file: No such file or directory (os error 2)`.
@@ -621,6 +636,18 @@ mod tests {
             nearest_key(text, text.find("iyy").unwrap()),
             "mass.iyy_kgm2"
         );
+    }
+
+    #[test]
+    fn written_depth_counts_the_segments_a_file_writes() {
+        let text = "[sensors.imu]\nrate_hz = 1.0\n[[p]]\nk = 1\n";
+        assert_eq!(written_depth(text, "sensors.imu.rate_hz"), 3);
+        assert_eq!(written_depth(text, "sensors.imu.x"), 2);
+        assert_eq!(written_depth(text, "sensors.baro"), 1);
+        assert_eq!(written_depth(text, "p[0].k"), 3);
+        assert_eq!(written_depth(text, "p[1]"), 1);
+        assert_eq!(written_depth(text, "mass"), 0);
+        assert_eq!(written_depth("= not toml", "mass"), 0);
     }
 
     #[test]
