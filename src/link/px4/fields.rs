@@ -1,10 +1,14 @@
-//! HIL_SENSOR.fields_updated: which of the message's fields carry a new sample at a step, from
-//! the sensors' readings (MAVLink common.xml, HIL_SENSOR_UPDATED_FLAGS; PX4's
-//! `SimulatorMavlink::handle_message_hil_sensor` reads each group only when its bits are set).
+//! Message fields made from the sensors: HIL_SENSOR.fields_updated, which of the message's
+//! fields carry a new sample at a step (MAVLink common.xml, HIL_SENSOR_UPDATED_FLAGS; PX4's
+//! `SimulatorMavlink::handle_message_hil_sensor` reads each group only when its bits are set),
+//! and DISTANCE_SENSOR of a rangefinder sample ([`distance_sensor`]).
 //!
-//! May use: [`crate::sensors`] (the readings).
+//! May use: [`crate::sensors`] (the readings), [`crate::frames`] and [`crate::units`].
 
-use crate::sensors::SensorReadings;
+use crate::frames::{Quat, Vec3, quat_wxyz};
+use crate::sensors::{RangefinderConfig, RangefinderKind, RangefinderReading, SensorReadings};
+use crate::units;
+use mavlink::dialects::common::{DISTANCE_SENSOR_DATA, MavDistanceSensor, MavSensorOrientation};
 
 /// HIL_SENSOR_UPDATED_FLAGS bits (MAVLink common.xml): accel x/y/z.
 pub const HIL_SENSOR_ACCEL: u32 = 0b111;
@@ -39,4 +43,91 @@ pub fn hil_sensor_fields_updated(r: &SensorReadings) -> u32 {
         bits |= HIL_SENSOR_DIFF_PRESSURE;
     }
     bits
+}
+
+/// DISTANCE_SENSOR.signal_quality of a return: 100, "perfect signal" (MAVLink common.xml;
+/// the model has no signal strength). PX4's `SimulatorMavlink::publish_distance_topic`
+/// maps 1..100 to the uORB 0..100.
+pub const SIGNAL_QUALITY_RETURN: u8 = 100;
+/// DISTANCE_SENSOR.signal_quality without a return: 1, "invalid signal" (MAVLink common.xml),
+/// which PX4 maps to the uORB `signal_quality` 0 that EKF2's `SensorRangeFinder` rejects.
+pub const SIGNAL_QUALITY_INVALID: u8 = 1;
+
+/// The direction a beam faces as MAVLink names it (MAV_SENSOR_ORIENTATION: the rotation
+/// that turns body x into the beam; DISTANCE_SENSOR.orientation): down PITCH_270, up
+/// PITCH_90, forward NONE, backward PITCH_180, right YAW_90, left YAW_270 (the six PX4's
+/// `publish_distance_topic` knows), any other direction CUSTOM. With the quaternion of that
+/// rotation, `[w, x, y, z]` (DISTANCE_SENSOR.quaternion, required for CUSTOM).
+pub fn beam_orientation(beam_b: &Vec3) -> (MavSensorOrientation, [f32; 4]) {
+    use MavSensorOrientation::*;
+    let b = beam_b.normalize();
+    let named = [
+        (Vec3::z(), MAV_SENSOR_ROTATION_PITCH_270),
+        (-Vec3::z(), MAV_SENSOR_ROTATION_PITCH_90),
+        (Vec3::x(), MAV_SENSOR_ROTATION_NONE),
+        (-Vec3::x(), MAV_SENSOR_ROTATION_PITCH_180),
+        (Vec3::y(), MAV_SENSOR_ROTATION_YAW_90),
+        (-Vec3::y(), MAV_SENSOR_ROTATION_YAW_270),
+    ];
+    let orientation = named
+        .iter()
+        .find(|(axis, _)| (b - axis).norm() < 1e-9)
+        .map_or(MAV_SENSOR_ROTATION_CUSTOM, |(_, o)| *o);
+    // body x turned onto the beam; x itself reversed: half a turn in pitch (PITCH_180)
+    let q = Quat::rotation_between(&Vec3::x(), &b)
+        .unwrap_or_else(|| Quat::from_axis_angle(&Vec3::y_axis(), std::f64::consts::PI));
+    let q = quat_wxyz(&q);
+    (
+        orientation,
+        [q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32],
+    )
+}
+
+/// MAV_DISTANCE_SENSOR of a sensor kind.
+pub fn distance_sensor_type(kind: RangefinderKind) -> MavDistanceSensor {
+    match kind {
+        RangefinderKind::Laser => MavDistanceSensor::MAV_DISTANCE_SENSOR_LASER,
+        RangefinderKind::Ultrasound => MavDistanceSensor::MAV_DISTANCE_SENSOR_ULTRASOUND,
+        RangefinderKind::Infrared => MavDistanceSensor::MAV_DISTANCE_SENSOR_INFRARED,
+        RangefinderKind::Radar => MavDistanceSensor::MAV_DISTANCE_SENSOR_RADAR,
+    }
+}
+
+/// DISTANCE_SENSOR of one rangefinder sample at `time_boot_ms` (MAVLink common.xml; PX4's
+/// `SimulatorMavlink::publish_distance_topic` reads cm as m / 100, covariance cm^2 as
+/// variance m^2 x 1e-4, the orientation, the id into the device id): min and max distance
+/// from the configuration; a return as its distance, signal quality
+/// [`SIGNAL_QUALITY_RETURN`]; no return, as PX4's drivers report one (`PX4Rangefinder`:
+/// a distance outside min..max with signal quality 0), with signal quality
+/// [`SIGNAL_QUALITY_INVALID`] and the distance 0 when too close, `max_range_m` + 1 m beyond
+/// (the out-of-range value of ArduPilot's and LightWare's drivers, `OUT_OF_RANGE_ADD_CM`);
+/// covariance `noise_sigma_m^2` in cm^2 (at most 254: 255 is "unknown"); both fields of
+/// view the configured beam width, rad.
+pub fn distance_sensor(
+    cfg: &RangefinderConfig,
+    reading: &RangefinderReading,
+    time_boot_ms: u32,
+) -> DISTANCE_SENSOR_DATA {
+    let (current_m, signal_quality) = match *reading {
+        RangefinderReading::Distance(d) => (d, SIGNAL_QUALITY_RETURN),
+        RangefinderReading::TooClose => (0.0, SIGNAL_QUALITY_INVALID),
+        RangefinderReading::NoReturn => (cfg.max_range_m + 1.0, SIGNAL_QUALITY_INVALID),
+    };
+    let (orientation, quaternion) = beam_orientation(&cfg.unit_beam_b());
+    let sigma_cm = cfg.noise_sigma_m * units::CM_PER_M;
+    let fov_rad = cfg.field_of_view_deg.to_radians() as f32;
+    DISTANCE_SENSOR_DATA {
+        time_boot_ms,
+        min_distance: units::m_to_cm_u16(cfg.min_range_m),
+        max_distance: units::m_to_cm_u16(cfg.max_range_m),
+        current_distance: units::m_to_cm_u16(current_m),
+        mavtype: distance_sensor_type(cfg.kind),
+        id: cfg.id,
+        orientation,
+        covariance: (sigma_cm * sigma_cm).round().min(254.0) as u8,
+        horizontal_fov: fov_rad,
+        vertical_fov: fov_rad,
+        quaternion,
+        signal_quality,
+    }
 }

@@ -26,13 +26,15 @@
 //!    1 x real time.
 //!
 //! Per step the plant sends, in this order: `HIL_GPS` when the receiver released a fix,
-//! `HIL_STATE_QUATERNION` when its interval is due, and `HIL_SENSOR` last (so a client can
-//! treat `HIL_SENSOR` as the end of a step). `HIL_STATE_QUATERNION` goes out only after
+//! `HIL_STATE_QUATERNION` when its interval is due, `DISTANCE_SENSOR` when the airframe's
+//! rangefinder sampled (with or without a return: [`fields::distance_sensor`]), and
+//! `HIL_SENSOR` last (so a client can treat `HIL_SENSOR` as the end of a step). `HIL_STATE_QUATERNION` goes out only after
 //! `COMMAND_LONG` `MAV_CMD_SET_MESSAGE_INTERVAL` (511) with param1 = 115 (PX4 sends that,
 //! 5000 us, right after connecting); param2 < 0 stops it, 0 means every step.
 //!
 //! Units at the edge (crate::units): accelerations m/s^2, rates rad/s, field gauss,
-//! pressures hPa, temperature deg C, positions degE7 and mm, speeds cm/s, course cdeg.
+//! pressures hPa, temperature deg C, positions degE7 and mm, speeds cm/s, course cdeg,
+//! distances cm.
 //! `HIL_SENSOR.fields_updated` carries exactly the sensors sampled at this step
 //! ([`hil_sensor_fields_updated`]): accel 0x7 and gyro 0x38
 //! every step, mag 0x1C0, baro 0x1A00 (abs pressure, pressure altitude, temperature),
@@ -92,6 +94,8 @@ pub struct Px4Counters {
     pub sensors_sent: u64,
     pub gps_sent: u64,
     pub ground_truth_sent: u64,
+    /// DISTANCE_SENSOR messages sent (rangefinder samples).
+    pub distance_sensors_sent: u64,
     /// Steps taken while freewheeling.
     pub freewheel_steps: u64,
     /// Steps taken on an actuator message.
@@ -116,6 +120,7 @@ impl Px4Counters {
         self.sensors_sent += o.sensors_sent;
         self.gps_sent += o.gps_sent;
         self.ground_truth_sent += o.ground_truth_sent;
+        self.distance_sensors_sent += o.distance_sensors_sent;
         self.freewheel_steps += o.freewheel_steps;
         self.lockstep_steps += o.lockstep_steps;
         self.lockstep_timeouts += o.lockstep_timeouts;
@@ -422,8 +427,8 @@ impl Px4Session {
         self.emit(plant.world(), out);
     }
 
-    /// The messages of the step just taken: GPS (if a fix came), ground truth (if due),
-    /// HIL_SENSOR last.
+    /// The messages of the step just taken: GPS (if a fix came), ground truth (if due), the
+    /// rangefinder's sample (if it sampled), HIL_SENSOR last.
     fn emit(&mut self, world: &World, out: &mut Vec<MavMessage>) {
         let t_us = world.steps() * self.dt_us;
         let r = world.sensors();
@@ -483,6 +488,18 @@ impl Px4Session {
                 self.next_ground_truth_us = t_us + interval;
             }
             self.counters.ground_truth_sent += 1;
+        }
+
+        if let (Some(sample), Some(cfg)) = (r.rangefinder, &world.vehicle().sensors.rangefinder)
+            && sample.updated
+        {
+            let time_boot_ms = (t_us / 1000).min(u32::MAX as u64) as u32;
+            out.push(MavMessage::DISTANCE_SENSOR(fields::distance_sensor(
+                cfg,
+                &sample.value,
+                time_boot_ms,
+            )));
+            self.counters.distance_sensors_sent += 1;
         }
 
         let imu = &r.imu.value;
