@@ -74,7 +74,7 @@
 //! One JSON object per datagram, `"\n{...}\n"`:
 //!
 //! ```text
-//! \n{"timestamp":T,"imu":{"gyro":[P,Q,R],"accel_body":[X,Y,Z]},"position":[N,E,D],"velocity":[VN,VE,VD],"quaternion":[W,X,Y,Z],"airspeed":V}\n
+//! \n{"timestamp":T,"imu":{"gyro":[P,Q,R],"accel_body":[X,Y,Z]},"position":[N,E,D],"velocity":[VN,VE,VD],"quaternion":[W,X,Y,Z],"airspeed":V,"rng_1":D}\n
 //! ```
 //!
 //! * `timestamp` s, the world's time after the step, `steps * dt` (exactly one step per new
@@ -82,9 +82,13 @@
 //!   force at the CG (at rest `[0, 0, -g]`); `position` m, NED from home; `velocity` m/s, NED;
 //!   `quaternion` body -> NED, `[w, x, y, z]`; `airspeed` m/s, only for an airframe with a
 //!   pitot (`[sensors.airspeed]`): the true air velocity at the CG along the probe axis, not
-//!   below 0 (what ArduPilot's own models feed their simulated pitot, `airspeed_pitot`). No
-//!   rangefinder or battery fields: no airframe has those models. ArduPilot synthesises its
-//!   own sensors from this truth (`SIM_*` noise parameters).
+//!   below 0 (what ArduPilot's own models feed their simulated pitot, `airspeed_pitot`);
+//!   `rng_1` m, only for an airframe with a rangefinder (`[sensors.rangefinder]`): the true
+//!   distance along its beam to the ground (`SIM_JSON.cpp` copies `rng_1..rng_6` into the
+//!   rangefinders `AP_RangeFinder_SITL` reads; no noise is added there, nor here), 0 when
+//!   the ground is nearer than its `min_range_m`, `max_range_m` + 1 m without a return
+//!   (ArduPilot's drivers' out-of-range value, [`ReplyFields::rng_m`]). No battery fields.
+//!   ArduPilot synthesises its other sensors from this truth (`SIM_*` noise parameters).
 //! * The framing serves both of ArduPilot's parsers. The classic one (`SIM_JSON.cpp`
 //!   `recv_fdm`) turns every `\n` into NUL and parses the text between the last two NULs of
 //!   its buffer, so a reply without a leading `\n` into an empty buffer (the first, or the

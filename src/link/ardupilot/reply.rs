@@ -1,9 +1,11 @@
 //! The JSON reply to one frame: the values it carries, taken from the world, and their
 //! framing and number format (module documentation of [`super`], "Reply").
 //!
-//! May use: [`crate::sim::World`] (the state it reports) and [`crate::frames`].
+//! May use: [`crate::sim::World`] (the state it reports), [`crate::sensors`] (the
+//! rangefinder's geometry) and [`crate::frames`].
 
 use crate::frames::{Vec3, quat_wxyz};
+use crate::sensors::{Rangefinder, RangefinderReading};
 use crate::sim::World;
 use std::fmt::Write;
 
@@ -22,13 +24,20 @@ pub struct ReplyValues {
     pub quaternion_wxyz: [f64; 4],
     /// Pitot airspeed, m/s; None: the field is left out.
     pub airspeed_mps: Option<f64>,
+    /// Downward rangefinder (`rng_1`), m; None: the field is left out.
+    pub rangefinder_m: Option<f64>,
 }
 
 /// What the airframe adds to the required fields.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct ReplyFields {
     /// The pitot's axis (body, unit), when the airframe has one.
     pub pitot_axis_b: Option<Vec3>,
+    /// The rangefinder (its geometry and range; its noise is not used), when the airframe
+    /// has one.
+    pub rangefinder: Option<Rangefinder>,
+    /// Its `max_range_m`, m.
+    pub rangefinder_max_m: f64,
 }
 
 impl ReplyFields {
@@ -42,7 +51,25 @@ impl ReplyFields {
                 Vec3::x()
             }
         });
-        ReplyFields { pitot_axis_b }
+        let rf = world.vehicle().sensors.rangefinder.as_ref();
+        ReplyFields {
+            pitot_axis_b,
+            rangefinder: rf.map(|r| Rangefinder::new(r, 0)),
+            rangefinder_max_m: rf.map_or(0.0, |r| r.max_range_m),
+        }
+    }
+
+    /// `rng_1` of a reading, m: the distance of a return; without one, what ArduPilot's
+    /// rangefinder drivers report (`AP_RangeFinder_LightWareSerial.cpp` and the others,
+    /// `OUT_OF_RANGE_ADD_CM` 100): 0 when too close, `max_range_m` + 1 m otherwise, which
+    /// `AP_RangeFinder_SITL` classifies as out of range low or high against `RNGFND1_MIN`
+    /// and `RNGFND1_MAX` (JSON has no NaN or infinity for "no data").
+    pub fn rng_m(&self, reading: RangefinderReading) -> f64 {
+        match reading {
+            RangefinderReading::Distance(d) => d,
+            RangefinderReading::TooClose => 0.0,
+            RangefinderReading::NoReturn => self.rangefinder_max_m + 1.0,
+        }
     }
 }
 
@@ -64,6 +91,10 @@ impl ReplyValues {
             airspeed_mps: fields
                 .pitot_axis_b
                 .map(|axis| a.air_velocity_b.dot(&axis).max(0.0)),
+            rangefinder_m: fields
+                .rangefinder
+                .as_ref()
+                .map(|r| fields.rng_m(r.true_reading(&world.true_state()))),
         }
     }
 }
@@ -135,6 +166,10 @@ pub fn write_reply(values: &ReplyValues, out: &mut Vec<u8>) -> u32 {
     }
     if let Some(v) = values.airspeed_mps {
         out.extend_from_slice(b",\"airspeed\":");
+        push_number(out, v, &mut replaced);
+    }
+    if let Some(v) = values.rangefinder_m {
+        out.extend_from_slice(b",\"rng_1\":");
         push_number(out, v, &mut replaced);
     }
     out.extend_from_slice(b"}\n");

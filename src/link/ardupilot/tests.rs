@@ -189,6 +189,7 @@ fn the_reply_bytes_are_exactly_the_documented_format() {
         velocity_ned_mps: [0.0; 3],
         quaternion_wxyz: [1.0, 0.0, 0.0, 0.0],
         airspeed_mps: None,
+        rangefinder_m: None,
     };
     let mut out = Vec::new();
     assert_eq!(write_reply(&v, &mut out), 0);
@@ -202,6 +203,7 @@ fn the_reply_bytes_are_exactly_the_documented_format() {
         gyro_b_radps: [-0.5, 1.5e-7, 0.0],
         accel_b_mps2: [2.0e16, -0.0, 123.456],
         airspeed_mps: Some(17.25),
+        rangefinder_m: None,
         ..v
     };
     write_reply(&v, &mut out);
@@ -221,6 +223,7 @@ fn non_finite_values_are_sent_as_zero_or_identity_and_counted() {
         velocity_ned_mps: [0.0, f64::NEG_INFINITY, 0.0],
         quaternion_wxyz: [f64::NAN, 0.0, 0.0, 0.0],
         airspeed_mps: Some(f64::NAN),
+        rangefinder_m: None,
     };
     let mut out = Vec::new();
     assert_eq!(write_reply(&v, &mut out), 5);
