@@ -12,6 +12,15 @@ Reads the .ulg that PX4's logger wrote (pyulog) and reports:
   STALE sensors), `sensors_status_baro` / `sensors_status_mag` `healthy`,
   `vehicle_imu_status` clipping counts, error counts and vibration metrics, and every
   WARN/ERROR line PX4 logged (ULog logged messages, e.g. "Accel #0 stale").
+* Range (only when the log has a downward `distance_sensor`, e.g. `sixdof run --airframe
+  quadx_rangefinder`): what EKF2 made of it while armed, from `estimator_aid_src_rng_hgt`
+  (fraction of samples `fused`, `innovation_rejected` count, test ratio) and
+  `estimator_status_flags` (fraction of time `cs_rng_hgt`, `cs_rng_terrain`,
+  `cs_rng_kin_consistent`; `cs_rng_fault`, `cs_rng_stuck`), and the range PX4 received
+  against the plant's truth (`current_distance` of valid samples minus the ground-truth
+  height above the lowest ground-truth altitude of the log, the vehicle at rest on its
+  gear). With `EKF2_RNG_CTRL` > 0 a range never fused while armed is a problem; a log
+  without a rangefinder has no range figures and no range problem.
 * Truth: PX4's estimate against the ground truth that simulator_mavlink publishes from the
   plant's HIL_STATE_QUATERNION (`vehicle_attitude_groundtruth`,
   `vehicle_global_position_groundtruth`): attitude error RMS (deg), horizontal and
@@ -118,6 +127,59 @@ def ned_offset_m(lat_deg, lon_deg, lat0_deg, lon0_deg):
 
 def rms(x):
     return float(np.sqrt(np.mean(np.square(x)))) if len(x) else float("nan")
+
+
+# distance_sensor.orientation of a downward rangefinder (msg/DistanceSensor.msg
+# ROTATION_DOWNWARD_FACING, MAV_SENSOR_ROTATION_PITCH_270), the only one EKF2 uses.
+ROTATION_DOWNWARD_FACING = 25
+
+
+def range_figures(ulog, win):
+    """EKF2's use of a downward rangefinder while armed (module doc, "Range"); None when
+    the log has no downward distance_sensor."""
+    ds = None
+    for inst in instances(ulog, "distance_sensor"):
+        d = topic(ulog, "distance_sensor", inst)
+        if np.any(d["orientation"] == ROTATION_DOWNWARD_FACING):
+            ds = d
+            break
+    if ds is None:
+        return None
+    r = {"rng_ctrl": int(ulog.initial_params.get("EKF2_RNG_CTRL", 0))}
+    m = in_window(ds["timestamp"], win)
+    valid = m & (ds["signal_quality"] != 0)
+    r["distance_samples_armed"] = int(m.sum())
+    r["distance_valid_fraction"] = round(float(valid.sum() / m.sum()), 3) if m.any() else 0.0
+    gpg = topic(ulog, "vehicle_global_position_groundtruth")
+    if gpg is not None and valid.any():
+        # truth height of the CG above the lowest point of the log (the vehicle on its gear)
+        h = interp_to(gpg["timestamp"], gpg["alt"] - np.min(gpg["alt"]), ds["timestamp"][valid])
+        dr = ds["current_distance"][valid] - h
+        r["range_minus_truth_height_mean_m"] = float(np.mean(dr))
+        r["range_minus_truth_height_std_m"] = float(np.std(dr))
+    a = topic(ulog, "estimator_aid_src_rng_hgt")
+    if a is not None:
+        ma = in_window(a["timestamp"], win)
+        if ma.any():
+            r["aid_samples_armed"] = int(ma.sum())
+            r["fused_fraction"] = round(float(np.mean(a["fused"][ma])), 3)
+            r["innovation_rejected"] = int(np.count_nonzero(a["innovation_rejected"][ma]))
+            tr = a["test_ratio"][ma]
+            tr = tr[np.isfinite(tr)]
+            if tr.size:
+                r["test_ratio_p95"] = float(np.percentile(tr, 95))
+                r["test_ratio_max"] = float(tr.max())
+    ef = topic(ulog, "estimator_status_flags")
+    if ef is not None:
+        mf = in_window(ef["timestamp"], win)
+        if mf.any():
+            for k in ("cs_rng_hgt", "cs_rng_terrain", "cs_rng_kin_consistent"):
+                if k in ef:
+                    r[k + "_fraction"] = round(float(np.mean(ef[k][mf])), 3)
+            for k in ("cs_rng_fault", "cs_rng_stuck"):
+                if k in ef:
+                    r[k] = int(np.count_nonzero(ef[k][mf]))
+    return r
 
 
 def analyse(path):
@@ -252,6 +314,16 @@ def analyse(path):
         if rises:
             rep["failsafe_first_s"] = float(vs["timestamp"][m][np.argmax(f)] * 1e-6)
 
+    # --- range (optional) -------------------------------------------------------------
+    rng = range_figures(ulog, win)
+    if rng is not None:
+        rep["range"] = rng
+        if rng["rng_ctrl"] and rng.get("fused_fraction", 0.0) == 0.0:
+            problems.append(f"range never fused while armed (EKF2_RNG_CTRL {rng['rng_ctrl']})")
+        for k in ("cs_rng_fault", "cs_rng_stuck"):
+            if rng.get(k, 0):
+                problems.append(f"ekf0: {k} set in {rng[k]} samples")
+
     # --- estimate vs truth ------------------------------------------------------------
     truth = {}
     va = topic(ulog, "vehicle_attitude")
@@ -334,6 +406,8 @@ def print_report(rep, out=sys.stdout):
           f"{t['horiz_err_max_m']:.3f} m (mean N {t['north_err_mean_m']:+.3f} E "
           f"{t['east_err_mean_m']:+.3f}); vertical mean {t['vert_err_mean_m']:+.3f} m "
           f"std {t['vert_err_std_m']:.3f} m")
+    if "range" in rep:
+        p(f"  range (armed): {rep['range']}")
     if "failsafe_activations" in rep:
         first = (f", first at {rep['failsafe_first_s']:.1f} s"
                  if rep["failsafe_activations"] else "")
