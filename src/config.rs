@@ -143,19 +143,43 @@ pub fn locate(file: &str, text: &str, err: &ValidationError) -> ConfigError {
     )
 }
 
-/// How many leading segments of `key_path` the document `text` writes: 2 for
-/// `sensors.imu.x` in a file with `[sensors.imu]` but no `x`, 0 if it writes none of them or
-/// is not TOML. A layered document (an airframe variant over its base) locates an error in
-/// the layer that writes most of its key.
-pub fn written_depth(text: &str, key_path: &str) -> usize {
-    let Ok(doc) = toml_edit::Document::parse(text) else {
-        return 0;
-    };
-    let entries = entries_of(&doc);
-    path_prefixes(key_path)
+/// Whether the document `text` writes the key `key_path`: None if not (or if it is not
+/// TOML), Some(true) for a table there (a `[table]`, implicit or not, or an inline table),
+/// Some(false) for any other value. For layered documents (an airframe variant over its
+/// base), which find the file that writes a key.
+pub fn written_as_table(text: &str, key_path: &str) -> Option<bool> {
+    let doc = toml_edit::Document::parse(text).ok()?;
+    let canonical = path_prefixes(key_path).pop()?;
+    entries_of(&doc)
         .iter()
-        .rposition(|prefix| entries.iter().any(|e| &e.path == prefix))
-        .map_or(0, |i| i + 1)
+        .find(|e| e.path == canonical)
+        .map(|e| e.table)
+}
+
+/// The canonical forms of every prefix of a key path, shortest first: `a.b[2].c` -> `a`,
+/// `a.b`, `a.b[2]`, `a.b[2].c`.
+pub fn key_prefixes(key_path: &str) -> Vec<String> {
+    path_prefixes(key_path)
+}
+
+/// `err`, located in the document `from` (which it was found in), moved to the same key in
+/// `file`'s `text`: at the key itself where `err` points at the key in `from` (an unknown
+/// key), else as [`locate`] puts it (at the value).
+pub fn relocate(err: &ConfigError, from: &str, file: &str, text: &str) -> ConfigError {
+    let key_start = |t: &str| {
+        let doc = toml_edit::Document::parse(t).ok()?;
+        let canonical = path_prefixes(&err.key).pop()?;
+        entries_of(&doc)
+            .into_iter()
+            .find(|e| e.path == canonical)
+            .and_then(|e| e.key_span)
+            .map(|s| s.start)
+    };
+    let at_key = key_start(from).is_some_and(|o| line_column(from, o) == (err.line, err.column));
+    match key_start(text).filter(|_| at_key) {
+        Some(offset) => ConfigError::at(file, text, offset, err.key.clone(), err.message.clone()),
+        None => locate(file, text, &ValidationError::new(&err.key, &err.message)),
+    }
 }
 
 /// Read a file; a missing or unreadable file is a ConfigError too, at line 0, column 0 with
@@ -228,6 +252,8 @@ struct Entry {
     key_span: Option<Range<usize>>,
     /// For a `[table]` the header, for an inline table or array the whole `{...}`/`[...]`.
     value_span: Option<Range<usize>>,
+    /// Whether the value is a table (a `[table]`, implicit or not, or an inline table).
+    table: bool,
 }
 
 /// Every key and array element of `doc`, depth first, with canonical paths.
@@ -244,6 +270,7 @@ fn walk_table(table: &toml_edit::Table, path: &str, out: &mut Vec<Entry>) {
             path: child.clone(),
             key_span: table.key(name).and_then(|k| k.span()),
             value_span: item.span(),
+            table: item.is_table_like(),
         });
         walk_item(item, &child, out);
     }
@@ -259,6 +286,7 @@ fn walk_item(item: &toml_edit::Item, path: &str, out: &mut Vec<Entry>) {
                     path: child.clone(),
                     key_span: None,
                     value_span: t.span(),
+                    table: true,
                 });
                 walk_table(t, &child, out);
             }
@@ -277,6 +305,7 @@ fn walk_value(value: &toml_edit::Value, path: &str, out: &mut Vec<Entry>) {
                     path: child.clone(),
                     key_span: t.key(name).and_then(|k| k.span()),
                     value_span: v.span(),
+                    table: v.is_inline_table(),
                 });
                 walk_value(v, &child, out);
             }
@@ -288,6 +317,7 @@ fn walk_value(value: &toml_edit::Value, path: &str, out: &mut Vec<Entry>) {
                     path: child.clone(),
                     key_span: None,
                     value_span: v.span(),
+                    table: v.is_inline_table(),
                 });
                 walk_value(v, &child, out);
             }
@@ -639,15 +669,16 @@ mod tests {
     }
 
     #[test]
-    fn written_depth_counts_the_segments_a_file_writes() {
-        let text = "[sensors.imu]\nrate_hz = 1.0\n[[p]]\nk = 1\n";
-        assert_eq!(written_depth(text, "sensors.imu.rate_hz"), 3);
-        assert_eq!(written_depth(text, "sensors.imu.x"), 2);
-        assert_eq!(written_depth(text, "sensors.baro"), 1);
-        assert_eq!(written_depth(text, "p[0].k"), 3);
-        assert_eq!(written_depth(text, "p[1]"), 1);
-        assert_eq!(written_depth(text, "mass"), 0);
-        assert_eq!(written_depth("= not toml", "mass"), 0);
+    fn written_as_table_tells_tables_from_values() {
+        let text = "[sensors.imu]\nrate_hz = 1.0\nv = { a = 1 }\n[[p]]\nk = 1\n";
+        assert_eq!(written_as_table(text, "sensors"), Some(true));
+        assert_eq!(written_as_table(text, "sensors.imu"), Some(true));
+        assert_eq!(written_as_table(text, "sensors.imu.rate_hz"), Some(false));
+        assert_eq!(written_as_table(text, "sensors.imu.v"), Some(true));
+        assert_eq!(written_as_table(text, "p"), Some(false));
+        assert_eq!(written_as_table(text, "p[0].k"), Some(false));
+        assert_eq!(written_as_table(text, "mass"), None);
+        assert_eq!(written_as_table("= not toml", "mass"), None);
     }
 
     #[test]

@@ -14,9 +14,9 @@
 //!   and keeps the base's `[sensors.imu]`, while one `[[propulsors]]` entry replaces all of
 //!   the base's propulsors. Nothing can be removed from the base.
 //! * The merged document is checked as one airframe file (unknown keys rejected, the same
-//!   validation); an error names the file that writes the key: the layer (variant or base)
-//!   that writes the longest prefix of the error's key path, the variant on a tie, with that
-//!   file's line and column ([`crate::config::written_depth`], [`crate::config::locate`]).
+//!   validation); an error names the file whose value the merged document holds there (the
+//!   variant's for a key it writes or one under an array it replaced, else the base's), with that
+//!   file's line and column ([`crate::config::written_as_table`], [`crate::config::relocate`]).
 //!   Errors of the `extends` key itself (not a string, an unknown name, an unreadable file, a
 //!   cycle) are located at it.
 
@@ -129,20 +129,41 @@ impl Document {
     pub(super) fn parse(&self) -> Result<AirframeConfig, ConfigError> {
         match &self.merged {
             None => config::from_str(&self.layers[0].file, &self.layers[0].text),
-            Some(text) => config::from_str("<merged>", text)
-                .map_err(|e| self.locate(&ValidationError::new(e.key, e.message))),
+            Some(text) => config::from_str("<merged>", text).map_err(|e| {
+                let layer = self.owner(&e.key);
+                config::relocate(&e, text, &layer.file, &layer.text)
+            }),
         }
     }
 
-    /// A validation error located in the file that writes most of its key.
+    /// A validation error located in the file that has its key.
     pub(super) fn locate(&self, e: &ValidationError) -> ConfigError {
-        let layer = self
-            .layers
-            .iter()
-            .enumerate()
-            .max_by_key(|(i, l)| (config::written_depth(&l.text, &e.key_path), usize::MAX - i))
-            .map_or(&self.layers[0], |(_, l)| l);
+        let layer = self.owner(&e.key_path);
         config::locate(&layer.file, &layer.text, e)
+    }
+
+    /// The layer whose value the merged document holds at `key_path`: down the path's
+    /// prefixes, the first layer (variant first) that writes each; a value that is not a
+    /// table replaced everything below it, so its writer owns the rest of the path; past
+    /// the last prefix anyone writes, the writer of that one.
+    fn owner(&self, key_path: &str) -> &Layer {
+        let mut candidates: Vec<&Layer> = self.layers.iter().collect();
+        let mut owner = &self.layers[0];
+        for prefix in config::key_prefixes(key_path) {
+            let writers: Vec<(&Layer, bool)> = candidates
+                .iter()
+                .filter_map(|l| config::written_as_table(&l.text, &prefix).map(|t| (*l, t)))
+                .collect();
+            let Some(&(first, table)) = writers.first() else {
+                break;
+            };
+            owner = first;
+            if !table {
+                break;
+            }
+            candidates = writers.into_iter().map(|(l, _)| l).collect();
+        }
+        owner
     }
 }
 
