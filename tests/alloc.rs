@@ -1,7 +1,7 @@
 //! A step allocates nothing once warmed up: World::step of a trimmed Cessna cruise in wind
-//! and turbulence, a quadx on its gear and a quadx hovering, with the sensors on (as the
-//! PX4 link runs them) and off (fly, ArduPilot), the auxiliary outputs read after every
-//! step, counted by a global allocator that counts every allocation of this test binary
+//! and turbulence, a quadx on its gear and a quadx hovering (also with its rangefinder),
+//! with the sensors on (as the PX4 link runs them) and off (fly, ArduPilot), the auxiliary
+//! outputs read after every step, counted by a global allocator that counts every allocation of this test binary
 //! (one test, so no other thread allocates meanwhile).
 
 #[path = "common/counting_alloc.rs"]
@@ -40,6 +40,9 @@ fn world_step_allocates_nothing_after_warm_up() {
         + "\n[environment.wind]\nsteady_ned_mps = [3.0, -2.0, 0.0]\n[environment.wind.turbulence]\nseverity = \"moderate\"\n";
     let ground = std::fs::read_to_string("tests/scenarios/airframe_quadx_ground.toml").unwrap();
     let hover = std::fs::read_to_string("tests/scenarios/airframe_quadx_hover.toml").unwrap();
+    let hover_rangefinder =
+        hover.replace("airframe = \"quadx\"", "airframe = \"quadx_rangefinder\"");
+    assert_ne!(hover_rangefinder, hover, "the scenario names quadx");
     let rk4_ab2 = |t: &str| {
         [
             t.to_string(),
@@ -50,6 +53,7 @@ fn world_step_allocates_nothing_after_warm_up() {
         ("cessna172 cruise", &cruise),
         ("quadx ground", &ground),
         ("quadx hover", &hover),
+        ("quadx_rangefinder hover", &hover_rangefinder),
     ] {
         for (integrator, text) in ["rk4", "ab2"].iter().zip(rk4_ab2(text)) {
             for sensors in [true, false] {
