@@ -1,8 +1,8 @@
 //! A step allocates nothing once warmed up: World::step of a trimmed Cessna cruise in wind
 //! and turbulence, a quadx on its gear and a quadx hovering (also with its rangefinder),
 //! with the sensors on (as the PX4 link runs them) and off (fly, ArduPilot), the auxiliary
-//! outputs read after every step, counted by a global allocator that counts every allocation of this test binary
-//! (one test, so no other thread allocates meanwhile).
+//! outputs read after every step, counted by a global allocator that counts every
+//! allocation of this test binary (one test, so no other thread allocates meanwhile).
 
 #[path = "common/counting_alloc.rs"]
 mod counting_alloc;
