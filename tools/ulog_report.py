@@ -17,10 +17,12 @@ Reads the .ulg that PX4's logger wrote (pyulog) and reports:
   (fraction of samples `fused`, `innovation_rejected` count, test ratio) and
   `estimator_status_flags` (fraction of time `cs_rng_hgt`, `cs_rng_terrain`,
   `cs_rng_kin_consistent`; `cs_rng_fault`, `cs_rng_stuck`), and the range PX4 received
-  against the plant's truth (`current_distance` of valid samples minus the ground-truth
-  height above the lowest ground-truth altitude of the log, the vehicle at rest on its
-  gear). With `EKF2_RNG_CTRL` > 0 a range never fused while armed is a problem; a log
-  without a rangefinder has no range figures and no range problem.
+  against the plant's truth: each valid `current_distance` turned into the CG's height
+  (times the cosine of the ground-truth tilt, plus the sensor's depth below the CG from
+  `EKF2_RNG_POS_X/Y/Z`) minus the ground-truth height above the lowest ground-truth altitude
+  of the log; its mean is the CG's height at rest on its gear, its standard deviation the
+  sensor's noise. With `EKF2_RNG_CTRL` > 0 a range never fused while armed is a problem; a
+  log without a rangefinder has no range figures and no range problem.
 * Truth: PX4's estimate against the ground truth that simulator_mavlink publishes from the
   plant's HIL_STATE_QUATERNION (`vehicle_attitude_groundtruth`,
   `vehicle_global_position_groundtruth`): attitude error RMS (deg), horizontal and
@@ -145,18 +147,28 @@ def range_figures(ulog, win):
             break
     if ds is None:
         return None
-    r = {"rng_ctrl": int(ulog.initial_params.get("EKF2_RNG_CTRL", 0))}
+    r = {"rng_ctrl": int(ulog.initial_parameters.get("EKF2_RNG_CTRL", 0))}
     m = in_window(ds["timestamp"], win)
     valid = m & (ds["signal_quality"] != 0)
     r["distance_samples_armed"] = int(m.sum())
     r["distance_valid_fraction"] = round(float(valid.sum() / m.sum()), 3) if m.any() else 0.0
     gpg = topic(ulog, "vehicle_global_position_groundtruth")
-    if gpg is not None and valid.any():
+    vag = topic(ulog, "vehicle_attitude_groundtruth")
+    if gpg is not None and vag is not None and valid.any():
+        t = ds["timestamp"][valid]
         # truth height of the CG above the lowest point of the log (the vehicle on its gear)
-        h = interp_to(gpg["timestamp"], gpg["alt"] - np.min(gpg["alt"]), ds["timestamp"][valid])
-        dr = ds["current_distance"][valid] - h
-        r["range_minus_truth_height_mean_m"] = float(np.mean(dr))
-        r["range_minus_truth_height_std_m"] = float(np.std(dr))
+        h = interp_to(gpg["timestamp"], gpg["alt"] - np.min(gpg["alt"]), t)
+        w, x, y, z = (interp_to(vag["timestamp"], vag[f"q[{i}]"], t) for i in range(4))
+        n = np.sqrt(w * w + x * x + y * y + z * z)
+        w, x, y, z = w / n, x / n, y / n, z / n
+        # third row of the body -> NED rotation of the ground-truth quaternion
+        r20, r21, r22 = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
+        pos = [float(ulog.initial_parameters.get(f"EKF2_RNG_POS_{a}", 0.0)) for a in "XYZ"]
+        # the CG's height the range gives: along the vertical, plus the sensor's depth
+        h_rng = ds["current_distance"][valid] * r22 + r20 * pos[0] + r21 * pos[1] + r22 * pos[2]
+        dh = h_rng - h
+        r["range_height_minus_truth_mean_m"] = float(np.mean(dh))
+        r["range_height_minus_truth_std_m"] = float(np.std(dh))
     a = topic(ulog, "estimator_aid_src_rng_hgt")
     if a is not None:
         ma = in_window(a["timestamp"], win)
