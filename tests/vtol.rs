@@ -137,15 +137,21 @@ fn fly(name: &str, from_s: f64) -> (f64, f64, f64, f64) {
 /// 15 deg and pitch within 25 deg through the phugoid they excite, and the height within
 /// 20 m over the 15 s (measured: quadplane 11.66 m/s, 9.0 deg, 21.5 deg, 11.6 m;
 /// tiltrotor 15.15 m/s, 0 deg (symmetric), 16.6 deg, 13.9 m).
-#[test]
-fn the_quadplane_transitions_to_wing_borne_flight_in_open_loop() {
-    let (v, phi, theta, dh) = fly("vtol_quadplane_transition.toml", 3.0);
-    assert!(v > 10.2, "airspeed down to {v} m/s");
+fn assert_wing_borne(name: &str, from_s: f64) {
+    let (v, phi, theta, dh) = fly(name, from_s);
+    assert!(v > 10.2, "{name}: airspeed down to {v} m/s");
     assert!(
         phi < 15.0 && theta < 25.0,
-        "roll {phi} deg, pitch {theta} deg"
+        "{name}: roll {phi} deg, pitch {theta} deg"
     );
-    assert!(dh < 20.0, "height range {dh} m");
+    assert!(dh < 20.0, "{name}: height range {dh} m");
+}
+
+/// The quadplane: the pusher runs up while the lift rotors run down
+/// (tests/scenarios/vtol_quadplane_transition.toml); wing-borne once they stop at 3 s.
+#[test]
+fn the_quadplane_transitions_to_wing_borne_flight_in_open_loop() {
+    assert_wing_borne("vtol_quadplane_transition.toml", 3.0);
 }
 
 /// As above for the tiltrotor: the pods turn forward while the rear rotors follow the
@@ -153,13 +159,7 @@ fn the_quadplane_transitions_to_wing_borne_flight_in_open_loop() {
 /// once the pods are forward at 4.5 s (the rear pair is left at 0.28, 13 % of the weight).
 #[test]
 fn the_tiltrotor_transitions_to_wing_borne_flight_in_open_loop() {
-    let (v, phi, theta, dh) = fly("vtol_tiltrotor_transition.toml", 4.5);
-    assert!(v > 10.2, "airspeed down to {v} m/s");
-    assert!(
-        phi < 15.0 && theta < 25.0,
-        "roll {phi} deg, pitch {theta} deg"
-    );
-    assert!(dh < 20.0, "height range {dh} m");
+    assert_wing_borne("vtol_tiltrotor_transition.toml", 4.5);
 }
 
 /// The tilt servo slews at its rate limit, 90 deg/s (airframes/tiltrotor.toml), from PX4's
