@@ -357,6 +357,7 @@ const BUILTIN: &[(&str, &str)] = &[
     ("sphere", include_str!("../airframes/sphere.toml")),
     ("brick", include_str!("../airframes/brick.toml")),
     ("quadx", include_str!("../airframes/quadx.toml")),
+    ("hexax", include_str!("../airframes/hexax.toml")),
     ("plane", include_str!("../airframes/plane.toml")),
     ("aerosonde", include_str!("../airframes/aerosonde.toml")),
     ("bizjet", include_str!("../airframes/bizjet.toml")),
