@@ -5,7 +5,8 @@
 //!
 //! Under-determined problems (more unknowns than independent residuals, e.g. two ailerons
 //! for one roll equation) converge to the solution nearest the start, which is what a trim
-//! wants: symmetric surfaces stay symmetric.
+//! wants: symmetric surfaces stay symmetric. An unknown the descent presses against its
+//! bound is held there while the others move.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -64,13 +65,27 @@ where
         let jt = jac.transpose();
         let jtj = &jt * &jac;
         let g = &jt * &r;
+        // an unknown on a bound that the descent direction -g pushes out of it is held there
+        // for this step (the active set of projected Newton methods, Kelley, *Iterative
+        // Methods for Optimization*, SIAM 1999, sec. 5.5): the others take the step of the
+        // reduced problem, where a full step clamped afterwards would leave a narrow valley
+        let held: Vec<bool> = (0..n)
+            .map(|i| (x[i] <= lower[i] && g[i] > 0.0) || (x[i] >= upper[i] && g[i] < 0.0))
+            .collect();
+        let mut rhs = -&g;
         let mut improved = false;
         for _ in 0..20 {
             let mut a = jtj.clone();
             for i in 0..n {
                 a[(i, i)] += lambda * (1.0 + jtj[(i, i)]);
             }
-            let Some(step) = a.lu().solve(&(-&g)) else {
+            for i in (0..n).filter(|&i| held[i]) {
+                a.row_mut(i).fill(0.0);
+                a.column_mut(i).fill(0.0);
+                a[(i, i)] = 1.0;
+                rhs[i] = 0.0;
+            }
+            let Some(step) = a.lu().solve(&rhs) else {
                 lambda *= 10.0;
                 continue;
             };
