@@ -123,6 +123,26 @@ struct Condition {
     /// Turn rate, deg/s (right positive).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     turn_rate: f64,
+    /// A simulation parameter in force for the trim, as a world file's `[params]` sets it
+    /// (repeatable): `--param SIM_ENGINE_FAIL=1` trims with propulsor 0 failed.
+    #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_param,
+          allow_negative_numbers = true)]
+    params: Vec<(String, f64)>,
+}
+
+/// `NAME=VALUE` with a finite value (the name is checked against the registry later).
+fn parse_param(s: &str) -> Result<(String, f64), String> {
+    let (name, value) = s
+        .split_once('=')
+        .ok_or_else(|| format!("`{s}`: a parameter is NAME=VALUE (e.g. SIM_ENGINE_FAIL=1)"))?;
+    let v: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}`: the value is not a number"))?;
+    if !v.is_finite() {
+        return Err(format!("`{s}`: the value must be finite"));
+    }
+    Ok((name.trim().to_string(), v))
 }
 
 /// `sixdof run`: the options of `sixdof::link::RunConfig`.
@@ -520,7 +540,15 @@ fn solve_trim(
         );
         return Err(ExitCode::from(2));
     }
-    let world = trim::world_for(&c.airframe, altitude).map_err(|e| config_error(&e))?;
+    let mut world = trim::world_for(&c.airframe, altitude).map_err(|e| config_error(&e))?;
+    for (name, value) in &c.params {
+        world
+            .set_param_by_name(name, *value, sim::params::Source::CommandLine)
+            .map_err(|e| {
+                eprintln!("error: --param {name}={value}: {e}");
+                ExitCode::from(2)
+            })?;
+    }
     let req = trim::TrimRequest {
         airspeed_mps: airspeed,
         climb_rad: c.climb_deg.to_radians(),
@@ -551,6 +579,12 @@ fn trim(c: &Condition, json: bool, write_scenario: Option<&std::path::Path>) -> 
         if t.hover { "hover" } else { "flight" },
         vehicle.name
     );
+    // the parameters in force: the last value given for each name
+    let params: std::collections::BTreeMap<&str, f64> =
+        c.params.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+    for (name, value) in &params {
+        let _ = writeln!(r, "  with {name} = {value}");
+    }
     if !t.hover {
         let _ = writeln!(
             r,
@@ -645,7 +679,13 @@ fn trim(c: &Condition, json: bool, write_scenario: Option<&std::path::Path>) -> 
     }
     if let Some(path) = write_scenario {
         let home = world.environment().earth.home();
-        let text = trim::scenario_toml(&t, airframe, &home, altitude, 60.0);
+        let mut text = trim::scenario_toml(&t, airframe, &home, altitude, 60.0);
+        if !params.is_empty() {
+            text.push_str("\n[params]\n");
+            for (name, value) in &params {
+                let _ = writeln!(text, "{name} = {value:?}");
+            }
+        }
         if let Err(e) = std::fs::write(path, text) {
             eprintln!("error: cannot write {}: {e}", path.display());
             return ExitCode::from(1);

@@ -20,8 +20,9 @@ pub fn sig5(x: f64) -> f64 {
 }
 
 /// The trim as JSON: the flight condition asked for, what was found (airspeed, alpha,
-/// beta, Euler angles, rates, every trimmed or held channel with its label), the residual,
-/// convergence and the unknowns at a limit, and the modes of a converged flight trim.
+/// beta, Euler angles, rates, every trimmed or held channel with its label), the simulation
+/// parameters in force, the residual, convergence and the unknowns at a limit, and the modes
+/// of a converged flight trim.
 pub fn trim_json(world: &World, req: &TrimRequest, alt_m: f64, t: &Trim) -> Value {
     let vehicle = world.vehicle();
     let channel = |ch: usize, role: &str| {
@@ -59,8 +60,15 @@ pub fn trim_json(world: &World, req: &TrimRequest, alt_m: f64, t: &Trim) -> Valu
         })
         .collect();
     let modes = (!t.hover && t.converged).then(|| modes_json(&super::modes::modes(world, t)));
+    // the simulation parameters the trim was solved with (the last value of each)
+    let params: serde_json::Map<String, Value> = world
+        .param_changes()
+        .iter()
+        .map(|c| (c.param.name().to_string(), json!(c.value)))
+        .collect();
     json!({
         "airframe": vehicle.name,
+        "params": params,
         "kind": if t.hover { "hover" } else { "flight" },
         "altitude_m": alt_m,
         "climb_deg": req.climb_rad.to_degrees(),

@@ -14,6 +14,7 @@
 //! squares with the effectors at steady state ([`World::steady_derivative`]).
 //!
 //! Multirotor hover: level, at rest, the unknowns are the motor commands; the same residuals.
+//! A motor channel whose propulsors have all failed (`SIM_ENGINE_FAIL`) is no unknown.
 //! With more channels than independent equations (two ailerons, four rotors) the solver
 //! keeps the solution nearest its symmetric start.
 
@@ -155,7 +156,11 @@ pub fn trim(world: &World, req: &TrimRequest) -> Trim {
     let vehicle = world.vehicle();
     let hover = vehicle.aero.is_none() || req.airspeed_mps.is_none_or(|v| v <= 0.0);
     let actuators = &vehicle.actuators;
-    let trimmed_channels = trimmed_channels(vehicle, hover);
+    // a channel whose propulsors have all failed moves nothing: no unknown, left at 0
+    let trimmed_channels: Vec<usize> = trimmed_channels(vehicle, hover)
+        .into_iter()
+        .filter(|&ch| !world.channel_dead(ch))
+        .collect();
     let position_e = world.state().position_e;
     let earth = &world.environment().earth;
     let ned_from_e = earth.ned_from_e(&position_e);

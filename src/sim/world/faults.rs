@@ -192,6 +192,26 @@ impl World {
         self.set_param(p, value, source).map(|_| p)
     }
 
+    /// True when channel `ch` drives propulsors only and every one of them has failed
+    /// outright (`SIM_ENGINE_FAIL` with `SIM_ENGINE_MUL` 0): its command moves nothing.
+    pub fn channel_dead(&self, ch: usize) -> bool {
+        let mut on_ch = self
+            .vehicle
+            .propulsors
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.channel == ch)
+            .peekable();
+        on_ch.peek().is_some()
+            && self
+                .vehicle
+                .actuators
+                .surfaces()
+                .iter()
+                .all(|s| s.channel != ch)
+            && on_ch.all(|(i, _)| self.faults.propulsor_factor(i) == 0.0)
+    }
+
     /// Every parameter change applied so far, in order (they outlive resets).
     pub fn param_changes(&self) -> &[ParamChange] {
         &self.faults.log
