@@ -512,7 +512,8 @@ fn check(airframe: &str) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match emit(&vehicle.report()) {
+    let text = vehicle.report() + &sim::hover::figures(airframe, &vehicle);
+    match emit(&text) {
         Ok(()) => ExitCode::SUCCESS,
         Err(code) => code,
     }

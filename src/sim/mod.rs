@@ -9,6 +9,7 @@
 
 pub mod builder;
 pub mod fly;
+pub mod hover;
 pub mod linearize;
 pub mod machine;
 pub mod modes;
