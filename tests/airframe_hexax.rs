@@ -3,7 +3,8 @@
 //! `sixdof check` counts its six rotors; its hover trim balances the weight and holds open
 //! loop; each PX4 motor and each ArduPilot motor moves it as PX4's CA_ROTORn and ArduCopter's
 //! hexa-X matrix say; with one motor failed (SIM_ENGINE_FAIL) the five-motor hover trim is
-//! the static balance of the thrusts where one exists, and is refused where none does.
+//! the static balance of the thrusts where one exists, and is refused where none does;
+//! `sixdof trim --param` sets the failure from the command line.
 //!
 //! Scenario: `tests/scenarios/airframe_hexax_hover.toml`.
 
@@ -342,4 +343,72 @@ fn with_motor_4_failed_no_hover_balances_the_moments() {
         "{:?}",
         t.at_limits
     );
+}
+
+// ------------------------------------------------------------------------------------------
+// sixdof trim --param
+
+fn sixdof(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sixdof"))
+        .args(args)
+        .output()
+        .expect("run sixdof")
+}
+
+/// `sixdof trim hexax --param SIM_ENGINE_FAIL=1 --json` is the library's five-motor trim at
+/// 588 m: converged, the parameter in the document, no channel 0 among the trimmed ones; the
+/// written scenario carries `[params]`, so flying it fails the same motor (its world's
+/// channel 0 is dead).
+#[test]
+fn trim_with_a_failed_motor_from_the_command_line() {
+    let dir = std::env::temp_dir().join(format!("sixdof-hexa-param-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let written = dir.join("five.toml");
+    let out = sixdof(&[
+        "trim",
+        "hexax",
+        "--param",
+        "SIM_ENGINE_FAIL=1",
+        "--json",
+        "--write-scenario",
+        written.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(doc["converged"], true);
+    assert_eq!(doc["params"]["SIM_ENGINE_FAIL"], 1.0);
+    let channels: Vec<u64> = doc["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["channel"].as_u64().unwrap())
+        .collect();
+    assert_eq!(channels, vec![1, 2, 3, 4, 5]);
+    let scenario = sixdof::sim::Scenario::load(&written).expect("the written scenario loads");
+    std::fs::remove_dir_all(&dir).ok();
+    let world = scenario.world();
+    assert!(world.channel_dead(0) && !world.channel_dead(1));
+}
+
+/// A bad `--param` is bad input (exit 2) naming the option and what is wrong: an unknown
+/// name, a mask with a bit beyond the six propulsors (SIM_ENGINE_FAIL <= 63), no `=`.
+#[test]
+fn trim_refuses_a_bad_param_by_name() {
+    for (arg, says) in [
+        ("SIM_NOPE=1", "unknown parameter `SIM_NOPE`"),
+        (
+            "SIM_ENGINE_FAIL=64",
+            "SIM_ENGINE_FAIL = 64 is outside 0..63",
+        ),
+        ("SIM_ENGINE_FAIL", "a parameter is NAME=VALUE"),
+    ] {
+        let out = sixdof(&["trim", "hexax", "--param", arg]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "--param {arg}: {err}");
+        assert!(err.contains(says), "--param {arg}: {err}");
+    }
 }
