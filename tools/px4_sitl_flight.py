@@ -4,9 +4,11 @@
 Given the path of a PX4 build (`build/px4_sitl_default` of a PX4-Autopilot checkout, built
 by you; nothing of PX4 lives in this repository), this script
 
-1. starts `sixdof run --airframe quadx|plane --instance N` (the plant, TCP server 4560+N),
+1. starts `sixdof run --airframe quadx|hexax|plane --instance N` (the plant, TCP server
+   4560+N),
 2. starts PX4 (`bin/px4 -d <build>/etc -w <fresh rootfs> -i N`) with airframe
-   10016_none_iris (quad) or 1030_gazebo-classic_plane (plane) via PX4_SYS_AUTOSTART, and
+   10016_none_iris (quad), 6011_gazebo-classic_typhoon_h480 (hexa) or
+   1030_gazebo-classic_plane (plane) via PX4_SYS_AUTOSTART, and
    only PX4's documented SITL parameters through PX4_PARAM_<NAME> (see PARAMS below),
 3. listens on PX4's ground-station link (PX4 sends to 127.0.0.1:14550 from 18570+N;
    docs/px4-hil.md, Ground-station link) with pymavlink, sends a GCS heartbeat at 1 Hz,
@@ -14,6 +16,8 @@ by you; nothing of PX4 lives in this repository), this script
    arms and flies:
    * quad: MAV_CMD_NAV_TAKEOFF to 10 m, hold 30 s (altitude +-0.5 m, horizontal +-1 m, from
      PX4's LOCAL_POSITION_NED), a 4-waypoint square mission, MAV_CMD_NAV_LAND, auto-disarm;
+   * hexa: the quad's take-off and scored hold, no square, MAV_CMD_NAV_LAND, auto-disarm;
+     the ULog's failsafe activations fail a flight without a fault;
    * plane: a mission of runway takeoff, 2 loiter turns of 100 m radius, 4 waypoints and
      RETURN_TO_LAUNCH; passes when every item was reached and the plane is back near home,
 5. stops PX4 and the plant, copies PX4's ULog next to the plant's CSV in --out, and runs
@@ -27,6 +31,8 @@ Conditions (docs/params.md): `--world FILE` starts the plant with a world file (
 fault the quad flies no mission: the hold before the fault is scored (`--hold-alt-tol`,
 `--hold-pos-tol`), then the script watches PX4's modes and STATUSTEXTs for the rest of the
 hold window and reports what PX4 did (`fault_modes`, and whether the plant reported a crash).
+The hexa flies the same fault window and then tries to land (`landed_disarmed`,
+`plant_crashed`): with one motor of six failed it may well come down in one piece.
 
 Prints one line per phase and "FLIGHT: PASS|FAIL" with the figures. `--summary-json FILE`
 also writes them as one JSON object: `pass`, `flight_ok`, `ulog_ok`, `figures` (the
@@ -59,7 +65,7 @@ except ImportError as exc:  # pragma: no cover
     sys.exit(4)
 
 # Airframe id and the sixdof airframe it flies against (docs/px4-hil.md, Airframes).
-VEHICLES = {"quad": (10016, "quadx"), "plane": (1030, "plane")}
+VEHICLES = {"quad": (10016, "quadx"), "hexa": (6011, "hexax"), "plane": (1030, "plane")}
 
 # Only PX4's documented SITL parameters, set through rcS's PX4_PARAM_<NAME> hook
 # (ROMFS/px4fmu_common/init.d-posix/rcS "Allow overriding parameters via env variables").
@@ -75,7 +81,7 @@ PARAMS = {
 # Per vehicle. Plane: the mission ends in RETURN_TO_LAUNCH, not a landing pattern, which the
 # fixed-wing default MIS_TKO_LAND_REQ (2, landing required) rejects ("Landing
 # waypoint/pattern required"); 0 = not required.
-VEHICLE_PARAMS = {"quad": {}, "plane": {"MIS_TKO_LAND_REQ": "0"}}
+VEHICLE_PARAMS = {"quad": {}, "hexa": {}, "plane": {"MIS_TKO_LAND_REQ": "0"}}
 
 # PX4 custom modes (px4_custom_mode.h): main mode 4 = AUTO, sub modes below.
 PX4_MAIN_AUTO = 4
@@ -221,7 +227,28 @@ def watch_after_fault(g, seconds, log, res):
     res["armed_after_fault"] = g.armed
 
 
+def plant_crashed(args):
+    """The plant's crash message in its log (sixdof.log in --out), or None."""
+    with open(os.path.join(os.path.abspath(args.out), "sixdof.log"), errors="replace") as f:
+        return next((line.strip() for line in f if "CRASHED" in line), None)
+
+
+def land(g, log, res):
+    """MAV_CMD_NAV_LAND, then wait for PX4's landed state and its auto-disarm."""
+    r = g.command(mav.MAV_CMD_NAV_LAND, 0, 0, 0, float("nan"), float("nan"), float("nan"),
+                  float("nan"))
+    log(f"land commanded (result {r})")
+    landed = g.wait(lambda: landed_state(g) == mav.MAV_LANDED_STATE_ON_GROUND, 90, "landed")
+    disarmed = g.wait(lambda: not g.armed, 30, "auto-disarm")
+    res["landed_disarmed"] = landed and disarmed
+    log(f"landed {landed}, disarmed {disarmed}")
+    return res["landed_disarmed"]
+
+
 def fly_quad(g, args, log, res):
+    """The quad's flight (take-off, hold, square, landing); the hexa's is its take-off and
+    hold, then a landing (no square)."""
+    square = args.vehicle == "quad"
     hp = g.last["HOME_POSITION"]
     lat0, lon0, alt0 = hp.latitude * 1e-7, hp.longitude * 1e-7, hp.altitude * 1e-3
     alt = args.alt
@@ -231,10 +258,11 @@ def fly_quad(g, args, log, res):
         lat, lon = offset_latlon(lat0, lon0, n, e)
         items.append((mav.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, mav.MAV_CMD_NAV_WAYPOINT,
                       0.0, 2.0, 0.0, float("nan"), lat, lon, alt))
-    if not g.upload_mission(items):
+    if square and not g.upload_mission(items):
         log("mission upload failed")
         return False
-    log(f"mission uploaded: 4 waypoints, {side:.0f} m square at {alt:.0f} m")
+    if square:
+        log(f"mission uploaded: 4 waypoints, {side:.0f} m square at {alt:.0f} m")
     if not g.arm():
         return False
     # PX4 re-takes home at arming (until then HOME_POSITION follows the GPS): the take-off
@@ -275,7 +303,14 @@ def fly_quad(g, args, log, res):
         log(f"fault {res['fault']} at {g.t_boot_s or 0:.1f} s (applied {applied}); watching "
             f"{args.hold - args.fault_at:.0f} s")
         watch_after_fault(g, args.hold - args.fault_at, log, res)
+        if not square:
+            if g.armed:
+                land(g, log, res)
+            res["plant_crashed"] = plant_crashed(args)
+            log(f"plant crash: {res['plant_crashed']}")
         return hold_ok and applied
+    if not square:
+        return hold_ok and land(g, log, res)
     r = g.command(mav.MAV_CMD_MISSION_START, 0, len(items) - 1)
     log(f"mission start (result {r})")
     if not g.wait(lambda: len(items) - 1 in g.reached, 240, "last waypoint"):
@@ -283,14 +318,7 @@ def fly_quad(g, args, log, res):
         return False
     res["mission_pass"] = g.reached >= set(range(len(items)))
     log(f"mission done, reached {sorted(g.reached)}")
-    r = g.command(mav.MAV_CMD_NAV_LAND, 0, 0, 0, float("nan"), float("nan"), float("nan"),
-                  float("nan"))
-    log(f"land commanded (result {r})")
-    landed = g.wait(lambda: landed_state(g) == mav.MAV_LANDED_STATE_ON_GROUND, 90, "landed")
-    disarmed = g.wait(lambda: not g.armed, 30, "auto-disarm")
-    res["landed_disarmed"] = landed and disarmed
-    log(f"landed {landed}, disarmed {disarmed}")
-    return hold_ok and res["mission_pass"] and res["landed_disarmed"]
+    return hold_ok and res["mission_pass"] and land(g, log, res)
 
 
 def fly_plane(g, args, log, res):
@@ -328,7 +356,8 @@ def main():
     ap.add_argument("--px4-build", required=True, help="PX4 build dir (build/px4_sitl_default)")
     ap.add_argument("--vehicle", choices=sorted(VEHICLES), default="quad")
     ap.add_argument("--sixdof", default=os.path.join(REPO, "target", "release", "sixdof"))
-    ap.add_argument("--airframe", help="sixdof airframe (name or file) instead of quadx/plane")
+    ap.add_argument("--airframe",
+                    help="sixdof airframe (name or file) instead of quadx/hexax/plane")
     ap.add_argument("--instance", type=int, default=0)
     ap.add_argument("--gcs-port", type=int, default=14550, help="where PX4 sends GCS MAVLink")
     ap.add_argument("--speed", default="1", help="sixdof --speed and PX4_SIM_SPEED_FACTOR")
@@ -382,8 +411,8 @@ def main():
             ok = False
         else:
             log(f"ready (PX4 time {g.t_boot_s or 0:.1f} s)")
-            ok = fly_quad(g, args, log, res) if args.vehicle == "quad" else \
-                fly_plane(g, args, log, res)
+            ok = fly_plane(g, args, log, res) if args.vehicle == "plane" else \
+                fly_quad(g, args, log, res)
         res["real_time_factor"] = g.rtf()
         log(f"real-time factor (PX4 time / wall) {res['real_time_factor']:.2f}")
     finally:
@@ -407,6 +436,9 @@ def main():
 
         ulog_report.print_report(rep, out=Tee())
         report_ok = rep["pass"]
+        if args.vehicle == "hexa" and not args.fault and rep.get("failsafe_activations"):
+            log(f"hexa: {rep['failsafe_activations']} failsafe activations without a fault")
+            report_ok = False
     else:
         log("no ULog found under " + rootfs)
     figures = " ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}"
