@@ -147,13 +147,8 @@ fn hexax_hover_trim_balances_the_weight() {
     let written = scenario.commands_at(0.0);
     let t = trim::trim(&world, &hover());
     assert!(t.converged, "residual {}", t.residual);
-    for ch in 0..6 {
-        assert!(
-            (written[ch] - t.channels[ch]).abs() < 1e-12,
-            "channel {ch}: written {} trim {}",
-            written[ch],
-            t.channels[ch]
-        );
+    for (ch, (w, u)) in written.iter().zip(&t.channels).take(6).enumerate() {
+        assert!((w - u).abs() < 1e-12, "channel {ch}: written {w} trim {u}");
     }
     let weight = world.vehicle().mass.mass_kg * world.aux().gravity_mps2;
     let thrust: f64 = written[..6].iter().map(|&u| thrust_n(&world, u)).sum();
