@@ -149,6 +149,42 @@ mod tests {
         assert!((s.x[0] - 0.5).abs() < 1e-6 && (s.x[1] - 0.5).abs() < 1e-6);
     }
 
+    /// A hexarotor's hover balance with rotor 0 dead (airframes/hexax.toml's positions and
+    /// constants, commands u -> thrust 8.155e-6 (100 + 1500 u)^2 N): lift, roll, pitch and yaw
+    /// over five commands. Roll and yaw together press rotor 1 (opposite the dead one) onto
+    /// its bound 0, and the rest of the solution lies along a narrow valley (the other four
+    /// at 0.72, 0.73, 0.21, 0.25, far from the start). Holding rotor 1 on its bound, the
+    /// others walk it in a few tens of steps; stepping all five and clamping rotor 1 after
+    /// stalls at a residual of 0.56 within the 200 iterations.
+    #[test]
+    fn an_unknown_pressed_on_its_bound_lets_the_others_walk_a_narrow_valley() {
+        let pos = [
+            (0.003482, 0.242705),
+            (0.003482, -0.242705),
+            (0.216757, -0.119762),
+            (-0.204035, 0.122762),
+            (0.216757, 0.119762),
+            (-0.204035, -0.122762),
+        ];
+        let spin = [-1.0, 1.0, -1.0, 1.0, 1.0, -1.0];
+        let balance = |u: &[f64]| {
+            let mut r = vec![-26.28, 0.0, 0.0, 0.0];
+            for (k, &uk) in u.iter().enumerate() {
+                let i = k + 1;
+                let t = 8.155e-6 * (100.0 + 1500.0 * uk).powi(2);
+                r[0] += t;
+                r[1] -= pos[i].1 * t;
+                r[2] += pos[i].0 * t;
+                r[3] += spin[i] * 0.06 * t;
+            }
+            vec![r[0] / 2.68, r[1] / 0.0355, r[2] / 0.036, r[3] / 0.035]
+        };
+        let s = least_squares(balance, &[0.5; 5], &[0.0; 5], &[1.0; 5], 1e-7, 200);
+        assert!(s.converged, "{s:?}");
+        assert_eq!(s.x[0], 0.0);
+        assert!(s.x[1] > 0.7 && s.x[3] < 0.3, "{:?}", s.x);
+    }
+
     #[test]
     fn bounds_are_respected() {
         let s = least_squares(|v| vec![v[0] - 5.0], &[0.0], &[0.0], &[1.0], 1e-10, 50);
