@@ -168,7 +168,7 @@ mod tests {
         ];
         let spin = [-1.0, 1.0, -1.0, 1.0, 1.0, -1.0];
         let balance = |u: &[f64]| {
-            let mut r = vec![-26.28, 0.0, 0.0, 0.0];
+            let mut r = [-26.28, 0.0, 0.0, 0.0];
             for (k, &uk) in u.iter().enumerate() {
                 let i = k + 1;
                 let t = 8.155e-6 * (100.0 + 1500.0 * uk).powi(2);
