@@ -445,6 +445,7 @@ const BUILTIN: &[(&str, &str)] = &[
         "quadx_rangefinder",
         include_str!("../airframes/quadx_rangefinder.toml"),
     ),
+    ("hexax", include_str!("../airframes/hexax.toml")),
     ("plane", include_str!("../airframes/plane.toml")),
     ("aerosonde", include_str!("../airframes/aerosonde.toml")),
     ("bizjet", include_str!("../airframes/bizjet.toml")),

@@ -5,7 +5,8 @@
 //!
 //! Under-determined problems (more unknowns than independent residuals, e.g. two ailerons
 //! for one roll equation) converge to the solution nearest the start, which is what a trim
-//! wants: symmetric surfaces stay symmetric.
+//! wants: symmetric surfaces stay symmetric. An unknown the descent presses against its
+//! bound is held there while the others move.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -64,13 +65,27 @@ where
         let jt = jac.transpose();
         let jtj = &jt * &jac;
         let g = &jt * &r;
+        // an unknown on a bound that the descent direction -g pushes out of it is held there
+        // for this step (the active set of projected Newton methods, Kelley, *Iterative
+        // Methods for Optimization*, SIAM 1999, sec. 5.5): the others take the step of the
+        // reduced problem, where a full step clamped afterwards would leave a narrow valley
+        let held: Vec<bool> = (0..n)
+            .map(|i| (x[i] <= lower[i] && g[i] > 0.0) || (x[i] >= upper[i] && g[i] < 0.0))
+            .collect();
+        let mut rhs = -&g;
         let mut improved = false;
         for _ in 0..20 {
             let mut a = jtj.clone();
             for i in 0..n {
                 a[(i, i)] += lambda * (1.0 + jtj[(i, i)]);
             }
-            let Some(step) = a.lu().solve(&(-&g)) else {
+            for i in (0..n).filter(|&i| held[i]) {
+                a.row_mut(i).fill(0.0);
+                a.column_mut(i).fill(0.0);
+                a[(i, i)] = 1.0;
+                rhs[i] = 0.0;
+            }
+            let Some(step) = a.lu().solve(&rhs) else {
                 lambda *= 10.0;
                 continue;
             };
@@ -132,6 +147,42 @@ mod tests {
         );
         assert!(s.converged);
         assert!((s.x[0] - 0.5).abs() < 1e-6 && (s.x[1] - 0.5).abs() < 1e-6);
+    }
+
+    /// A hexarotor's hover balance with rotor 0 dead (airframes/hexax.toml's positions and
+    /// constants, commands u -> thrust 8.155e-6 (100 + 1500 u)^2 N): lift, roll, pitch and yaw
+    /// over five commands. Roll and yaw together press rotor 1 (opposite the dead one) onto
+    /// its bound 0, and the rest of the solution lies along a narrow valley (the other four
+    /// at 0.72, 0.73, 0.21, 0.25, far from the start). Holding rotor 1 on its bound, the
+    /// others walk it in a few tens of steps; stepping all five and clamping rotor 1 after
+    /// stalls at a residual of 0.56 within the 200 iterations.
+    #[test]
+    fn an_unknown_pressed_on_its_bound_lets_the_others_walk_a_narrow_valley() {
+        let pos = [
+            (0.003482, 0.242705),
+            (0.003482, -0.242705),
+            (0.216757, -0.119762),
+            (-0.204035, 0.122762),
+            (0.216757, 0.119762),
+            (-0.204035, -0.122762),
+        ];
+        let spin = [-1.0, 1.0, -1.0, 1.0, 1.0, -1.0];
+        let balance = |u: &[f64]| {
+            let mut r = [-26.28, 0.0, 0.0, 0.0];
+            for (k, &uk) in u.iter().enumerate() {
+                let i = k + 1;
+                let t = 8.155e-6 * (100.0 + 1500.0 * uk).powi(2);
+                r[0] += t;
+                r[1] -= pos[i].1 * t;
+                r[2] += pos[i].0 * t;
+                r[3] += spin[i] * 0.06 * t;
+            }
+            vec![r[0] / 2.68, r[1] / 0.0355, r[2] / 0.036, r[3] / 0.035]
+        };
+        let s = least_squares(balance, &[0.5; 5], &[0.0; 5], &[1.0; 5], 1e-7, 200);
+        assert!(s.converged, "{s:?}");
+        assert_eq!(s.x[0], 0.0);
+        assert!(s.x[1] > 0.7 && s.x[3] < 0.3, "{:?}", s.x);
     }
 
     #[test]
