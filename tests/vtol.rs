@@ -135,8 +135,8 @@ fn fly(name: &str, from_s: f64) -> (f64, f64, f64, f64) {
 /// above V_s = sqrt(2 m g / (rho S CL_max)) = 7.3 m/s at 588 m (rho 1.157); the schedules
 /// keep the airspeed above 1.4 V_s = 10.2 m/s once the lift rotors are off, roll within
 /// 15 deg and pitch within 25 deg through the phugoid they excite, and the height within
-/// 20 m over the 15 s (measured: quadplane 11.66 m/s, 9.0 deg, 21.5 deg, 11.6 m;
-/// tiltrotor 15.15 m/s, 0 deg (symmetric), 16.6 deg, 13.9 m).
+/// 20 m over the flight (measured: quadplane, 15 s, 11.66 m/s, 9.0 deg, 21.5 deg, 11.6 m;
+/// tiltrotor, 25 s, 14.50 m/s, 0 deg (symmetric), 4.4 deg, 8.3 m).
 fn assert_wing_borne(name: &str, from_s: f64) {
     let (v, phi, theta, dh) = fly(name, from_s);
     assert!(v > 10.2, "{name}: airspeed down to {v} m/s");
@@ -155,11 +155,11 @@ fn the_quadplane_transitions_to_wing_borne_flight_in_open_loop() {
 }
 
 /// As above for the tiltrotor: the pods turn forward while the rear rotors follow the
-/// front's vertical thrust (tests/scenarios/vtol_tiltrotor_transition.toml); wing-borne
-/// once the pods are forward at 4.5 s (the rear pair is left at 0.28, 13 % of the weight).
+/// front's vertical thrust, then the rear rotors run down
+/// (tests/scenarios/vtol_tiltrotor_transition.toml); wing-borne once they stop at 14.5 s.
 #[test]
 fn the_tiltrotor_transitions_to_wing_borne_flight_in_open_loop() {
-    assert_wing_borne("vtol_tiltrotor_transition.toml", 4.5);
+    assert_wing_borne("vtol_tiltrotor_transition.toml", 14.5);
 }
 
 /// The tilt servo slews at its rate limit, 90 deg/s (airframes/tiltrotor.toml), from PX4's
