@@ -9,7 +9,6 @@
 //! ends a command quietly with 0.
 
 use clap::{Parser, Subcommand};
-use sixdof::airframe::Vehicle;
 use sixdof::config::ConfigError;
 use sixdof::sim::{self, Scenario};
 use std::io::{BufWriter, IsTerminal};
@@ -677,7 +676,7 @@ fn trim(c: &Condition, json: bool, write_scenario: Option<&std::path::Path>) -> 
             vehicle.name,
             req.airspeed_mps
                 .map_or(String::new(), |v| format!(", {v} m/s")),
-            trim_failure(vehicle, &t)
+            sixdof::sim::trim::failure_text(vehicle, &t)
         );
         if let Some(path) = write_scenario {
             eprintln!(
@@ -720,7 +719,7 @@ fn linearize(c: &Condition, json: Option<&str>, csv: Option<&std::path::Path>) -
             "error: no steady flight found for {} at {} m: {}; nothing to linearise about",
             world.vehicle().name,
             c.altitude,
-            trim_failure(world.vehicle(), &t)
+            sixdof::sim::trim::failure_text(world.vehicle(), &t)
         );
         return ExitCode::from(1);
     }
@@ -768,40 +767,4 @@ fn linearize(c: &Condition, json: Option<&str>, csv: Option<&std::path::Path>) -
         }
     }
     ExitCode::SUCCESS
-}
-
-/// Why a trim found no steady flight, in words: what ran out.
-fn trim_failure(vehicle: &Vehicle, t: &sixdof::sim::trim::Trim) -> String {
-    use sixdof::sim::trim::TrimLimit;
-    let limits: Vec<String> = t
-        .at_limits
-        .iter()
-        .map(|l| match *l {
-            TrimLimit::Alpha(a) => format!("alpha at its {:.0} deg search limit", a.to_degrees()),
-            TrimLimit::Beta(b) => format!("beta at its {:.0} deg search limit", b.to_degrees()),
-            TrimLimit::Attitude(a) => format!(
-                "hover attitude at its {:.0} deg search limit",
-                a.to_degrees()
-            ),
-            TrimLimit::Bank(p) => format!(
-                "bank at its {:.0} deg search limit (no rudder to balance the yaw)",
-                p.to_degrees()
-            ),
-            TrimLimit::Channel(ch, u) => {
-                format!("channel {ch} ({}) at {u:+.0}", vehicle.channel_label(ch))
-            }
-        })
-        .collect();
-    if limits.is_empty() {
-        format!(
-            "the residual accelerations stayed at {:.3e} (the solver found no exact balance)",
-            t.residual
-        )
-    } else {
-        format!(
-            "{} (the limits of what it can do): the condition is outside its envelope, above \
-             its ceiling, below its stall speed or beyond its thrust or control power",
-            limits.join(", ")
-        )
-    }
 }

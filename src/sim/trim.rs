@@ -510,3 +510,38 @@ pub fn world_over(
     initial.home_alt_m = Some(home_alt_m);
     super::WorldBuilder::new(airframe, initial).build()
 }
+
+/// Why a trim found no steady flight, in words: what ran out.
+pub fn failure_text(vehicle: &crate::airframe::Vehicle, t: &Trim) -> String {
+    let limits: Vec<String> = t
+        .at_limits
+        .iter()
+        .map(|l| match *l {
+            TrimLimit::Alpha(a) => format!("alpha at its {:.0} deg search limit", a.to_degrees()),
+            TrimLimit::Beta(b) => format!("beta at its {:.0} deg search limit", b.to_degrees()),
+            TrimLimit::Attitude(a) => format!(
+                "hover attitude at its {:.0} deg search limit",
+                a.to_degrees()
+            ),
+            TrimLimit::Bank(p) => format!(
+                "bank at its {:.0} deg search limit (no rudder to balance the yaw)",
+                p.to_degrees()
+            ),
+            TrimLimit::Channel(ch, u) => {
+                format!("channel {ch} ({}) at {u:+.0}", vehicle.channel_label(ch))
+            }
+        })
+        .collect();
+    if limits.is_empty() {
+        format!(
+            "the residual accelerations stayed at {:.3e} (the solver found no exact balance)",
+            t.residual
+        )
+    } else {
+        format!(
+            "{} (the limits of what it can do): the condition is outside its envelope, above \
+             its ceiling, below its stall speed or beyond its thrust or control power",
+            limits.join(", ")
+        )
+    }
+}
