@@ -294,8 +294,7 @@ fn bad_tilts_and_holds_name_their_key() {
         "t.toml",
         &format!("name = \"t\"\nsource = \"test\"\n{power_tilt}"),
     )
-    .err()
-    .expect("a tilting power-mode propeller is refused")
+    .expect_err("a tilting power-mode propeller is refused")
     .to_string();
     assert!(err.contains("propulsors[0].tilt"), "{err}");
 }
