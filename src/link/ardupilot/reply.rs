@@ -99,8 +99,19 @@ impl ReplyValues {
     }
 }
 
-/// A finite number in JSON: shortest round-trip decimal, exponent form outside 1e-5..1e16.
-/// A non-finite value becomes 0 and is counted.
+/// A finite number in JSON: shortest round-trip decimal, exponent form outside 1e-5..1e16,
+/// spelt as Rust's `{}` and `{:e}` spell it (`0.00001`, `-0`, `1e-7`, `1.5e20`). A
+/// non-finite value becomes 0 and is counted.
+///
+/// The digits come from `zmij` (Schubfach: the shortest decimal that reads back to the
+/// same double, the nearest of them when several are as short; about a fifth of the
+/// standard formatter's time per number); only their layout is done here. The two differ
+/// on an exact tie between two shortest candidates (1658206780088562.25: `.2` or `.3`),
+/// which `zmij` breaks to even and the standard library upwards. A tie needs the double's
+/// exact decimal value to be one digit longer than the shortest output, ending in 5, so a
+/// number whose exact value is at most 19 significant digits long and is not printed in
+/// full goes to the standard formatter ([`exact_digits`]); that is rare (large magnitudes
+/// with few binary fraction digits) and keeps the text byte for byte the same.
 pub(super) fn push_number(out: &mut Vec<u8>, v: f64, replaced: &mut u32) {
     let v = if v.is_finite() {
         v
@@ -108,18 +119,61 @@ pub(super) fn push_number(out: &mut Vec<u8>, v: f64, replaced: &mut u32) {
         *replaced += 1;
         0.0
     };
+    if v.is_sign_negative() {
+        out.push(b'-');
+    }
     let m = v.abs();
-    let mut w = Bytes(out);
-    // writing into a Vec cannot fail
-    let _ = if v == 0.0 || (1e-5..1e16).contains(&m) {
-        write!(w, "{v}")
+    if m == 0.0 {
+        out.push(b'0');
+        return;
+    }
+    let mut buf = zmij::Buffer::new();
+    let (digits, point) = Decimal::parse(buf.format_finite(m).as_bytes());
+    let digits = &digits.digits[..digits.len];
+    let positional = (1e-5..1e16).contains(&m);
+    let exact = exact_digits(m, point);
+    if exact > digits.len() as i64 && exact <= 19 {
+        // a possible tie: the standard formatter's choice; writing into a Vec cannot fail
+        let _ = if positional {
+            write!(Bytes(out), "{m}")
+        } else {
+            write!(Bytes(out), "{m:e}")
+        };
+        return;
+    }
+    if positional {
+        push_positional(out, digits, point);
     } else {
-        write!(w, "{v:e}")
-    };
+        out.push(digits[0]);
+        if digits.len() > 1 {
+            out.push(b'.');
+            out.extend_from_slice(&digits[1..]);
+        }
+        push_exponent(out, point - 1);
+    }
 }
 
-/// A byte buffer as a [`std::fmt::Write`] sink: the formatter's text appended as it is
-/// (the same text `std::io::Write` would write, without its adapter and error plumbing).
+/// The number of significant decimal digits of the exact value of `m` (positive, finite)
+/// whose leading digit is at `10^(point - 1)`: `point` plus its decimal places, which are
+/// as many as the binary places of its lowest set bit (`2^-k` has `k`); 0 for an integer.
+fn exact_digits(m: f64, point: i32) -> i64 {
+    let bits = m.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i64;
+    let fraction = bits & ((1u64 << 52) - 1);
+    let (significand, exp2) = if biased == 0 {
+        (fraction, -1074)
+    } else {
+        (fraction | (1u64 << 52), biased - 1075)
+    };
+    let lowest = exp2 + i64::from(significand.trailing_zeros());
+    if lowest >= 0 {
+        // an integer: never a tie (its last nonzero digit is not a 5 at its spacing)
+        return 0;
+    }
+    i64::from(point) - lowest
+}
+
+/// A byte buffer as a [`std::fmt::Write`] sink: the formatter's text appended as it is.
 struct Bytes<'a>(&'a mut Vec<u8>);
 
 impl Write for Bytes<'_> {
@@ -127,6 +181,108 @@ impl Write for Bytes<'_> {
         self.0.extend_from_slice(s.as_bytes());
         Ok(())
     }
+}
+
+/// A number's significant digits (no leading or trailing zeros, at least one), at most 17
+/// for a double; the value is `0.DIGITS x 10^point`.
+struct Decimal {
+    digits: [u8; 24],
+    len: usize,
+}
+
+impl Decimal {
+    /// The digits and the point of a positive number as `zmij` writes it
+    /// (`DIGITS[.DIGITS][e[+-]EXP]`).
+    fn parse(text: &[u8]) -> (Decimal, i32) {
+        let mut d = Decimal {
+            digits: [b'0'; 24],
+            len: 0,
+        };
+        let mut point = 0i32;
+        let mut seen_point = false;
+        let mut rest = text;
+        while let [c, tail @ ..] = rest {
+            match *c {
+                b'.' => seen_point = true,
+                b'0'..=b'9' => {
+                    if d.len == 0 && *c == b'0' {
+                        // a leading zero: before the point it says nothing, after it moves
+                        // the point left
+                        if seen_point {
+                            point -= 1;
+                        }
+                    } else if d.len < d.digits.len() {
+                        d.digits[d.len] = *c;
+                        d.len += 1;
+                        if !seen_point {
+                            point += 1;
+                        }
+                    }
+                }
+                _ => break,
+            }
+            rest = tail;
+        }
+        if let [b'e' | b'E', exp @ ..] = rest {
+            point += parse_exponent(exp);
+        }
+        while d.len > 1 && d.digits[d.len - 1] == b'0' {
+            d.len -= 1;
+        }
+        (d, point)
+    }
+}
+
+fn parse_exponent(text: &[u8]) -> i32 {
+    let (negative, digits) = match text {
+        [b'-', rest @ ..] => (true, rest),
+        [b'+', rest @ ..] => (false, rest),
+        _ => (false, text),
+    };
+    let e = digits
+        .iter()
+        .take_while(|c| c.is_ascii_digit())
+        .fold(0i32, |e, c| e * 10 + i32::from(c - b'0'));
+    if negative { -e } else { e }
+}
+
+/// `0.DIGITS x 10^point` without an exponent: `0.000DIGITS`, `DIG.ITS` or `DIGITS000`.
+fn push_positional(out: &mut Vec<u8>, digits: &[u8], point: i32) {
+    if point <= 0 {
+        out.extend_from_slice(b"0.");
+        out.extend(std::iter::repeat_n(b'0', point.unsigned_abs() as usize));
+        out.extend_from_slice(digits);
+    } else {
+        let p = point as usize;
+        if p >= digits.len() {
+            out.extend_from_slice(digits);
+            out.extend(std::iter::repeat_n(b'0', p - digits.len()));
+        } else {
+            out.extend_from_slice(&digits[..p]);
+            out.push(b'.');
+            out.extend_from_slice(&digits[p..]);
+        }
+    }
+}
+
+/// `eEXP`, `e-EXP` (Rust's `{:e}`: no plus sign, no padding).
+fn push_exponent(out: &mut Vec<u8>, exp: i32) {
+    out.push(b'e');
+    if exp < 0 {
+        out.push(b'-');
+    }
+    let mut e = exp.unsigned_abs();
+    let mut text = [0u8; 10];
+    let mut i = text.len();
+    loop {
+        i -= 1;
+        text[i] = b'0' + (e % 10) as u8;
+        e /= 10;
+        if e == 0 {
+            break;
+        }
+    }
+    out.extend_from_slice(&text[i..]);
 }
 
 fn push_array(out: &mut Vec<u8>, values: &[f64], replaced: &mut u32) {

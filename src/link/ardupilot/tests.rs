@@ -254,6 +254,93 @@ fn numbers_stay_within_the_field_parsers_40_characters() {
     }
 }
 
+/// The reference the reply's numbers are spelt by: Rust's `{}` inside 1e-5..1e16 (and for
+/// zero), `{:e}` outside.
+fn std_spelling(v: f64) -> String {
+    let m = v.abs();
+    if v == 0.0 || (1e-5..1e16).contains(&m) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+#[test]
+fn numbers_are_spelt_as_the_standard_formatter_spells_them() {
+    // byte for byte: the edges of the positional range, powers of ten, halfway-looking
+    // values, the extremes, and a million random bit patterns and a million random values
+    // of a flight's magnitudes (a fixed seed: the same draws every run)
+    let mut values = vec![
+        0.0,
+        -0.0,
+        1.0,
+        -1.0,
+        0.1,
+        0.2,
+        0.3,
+        1e-5,
+        9.999999999999999e-6,
+        1e16,
+        9999999999999998.0,
+        1e15,
+        123456789012345680.0,
+        5e-324,
+        f64::MIN_POSITIVE,
+        f64::MAX,
+        f64::MIN,
+        f64::EPSILON,
+        1.0 / 3.0,
+        2.0 / 3.0,
+        100.0,
+        1e22,
+        1e23,
+        9.81,
+        -9.80665,
+        0.5,
+        1.5,
+        2.5,
+        1e-7,
+        1.5e20,
+        4.35,
+        0.3000000000000001,
+    ];
+    // exact ties between two shortest candidates, in the binades where they occur
+    for k in 0..2000u64 {
+        for frac in [0.25, 0.75, 0.125, 0.375, 0.0625, 0.03125] {
+            for base in [1u64 << 44, 1u64 << 47, 1u64 << 49, 1u64 << 50, 1u64 << 52] {
+                values.push((base + k * 7919) as f64 + frac);
+            }
+        }
+    }
+    for e in -320..=308 {
+        values.push(10f64.powi(e));
+        values.push(-1.7 * 10f64.powi(e));
+    }
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    for _ in 0..1_000_000 {
+        let v = f64::from_bits(next());
+        if v.is_finite() {
+            values.push(v);
+        }
+        let u = (next() >> 11) as f64 / (1u64 << 53) as f64;
+        values.push((u - 0.5) * 2000.0);
+    }
+    let mut out = Vec::new();
+    let mut r = 0;
+    for v in values {
+        out.clear();
+        push_number(&mut out, v, &mut r);
+        assert_eq!(text(&out), std_spelling(v), "{v:?}");
+    }
+    assert_eq!(r, 0);
+}
+
 fn quadx_map() -> (ServoMap, World) {
     let w = super::super::world_at_rate(&RunConfig::default(), 1200.0).unwrap();
     (
