@@ -106,7 +106,7 @@
 //! | [`gcs`] | the ground-station view and the manual (MANUAL_CONTROL) mapping, pure |
 //! | [`params`] | the MAVLink parameter protocol for the simulation parameters, pure |
 //! | [`registry`] | the list of protocols: `--link` names, statistics and start-up generated from it |
-//! | [`transport`] | the tokio sockets, thin: bytes in and out |
+//! | [`transport`] | the sockets, thin: bytes in and out, blocking on the autopilot's |
 //!
 //! A new autopilot protocol is one module implementing [`Protocol`], [`Hosted`] and
 //! [`Registered`] (its `--link` name, socket, and the world it drives), and its line in the
@@ -485,16 +485,13 @@ impl Launch for OnItsThread {
         let thread = std::thread::Builder::new()
             .name(format!("sixdof-plant-{}", cfg.instance))
             .spawn(move || {
-                let rt = tokio::runtime::Builder::new_current_thread()
-                    .enable_all()
-                    .build()?;
-                Ok(rt.block_on(transport::serve(
+                Ok(transport::serve(
                     host,
                     sockets,
                     stop_rx,
                     shared,
                     print_status,
-                ))?)
+                )?)
             })?;
         Ok(PlantHandle {
             stop: stop_tx,
@@ -526,14 +523,15 @@ impl Launch for UntilCtrlC {
             sockets.endpoints.px4_local
         );
         let stats = Arc::new(Mutex::new(host.stats()));
-        let rt = tokio::runtime::Builder::new_current_thread()
-            .enable_all()
-            .build()?;
         let print_status = cfg.status_line;
-        Ok(rt.block_on(async move {
-            let stop_rx = stop_on_ctrl_c();
-            transport::serve(host, sockets, stop_rx, stats, print_status).await
-        })?)
+        let stop_rx = stop_on_ctrl_c()?;
+        Ok(transport::serve(
+            host,
+            sockets,
+            stop_rx,
+            stats,
+            print_status,
+        )?)
     }
 }
 
@@ -543,24 +541,34 @@ pub fn spawn(cfg: RunConfig) -> Result<PlantHandle, RunError> {
     start(&cfg, OnItsThread)
 }
 
-/// A stop channel that turns true on Ctrl-C (spawned on the current runtime).
-fn stop_on_ctrl_c() -> tokio::sync::watch::Receiver<bool> {
+/// A stop channel that turns true on Ctrl-C (a thread of its own waits for the signal on
+/// a tokio runtime).
+fn stop_on_ctrl_c() -> std::io::Result<tokio::sync::watch::Receiver<bool>> {
     let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
-    tokio::spawn(async move {
-        match tokio::signal::ctrl_c().await {
-            Ok(()) => {
-                tracing::info!("Ctrl-C: stopping");
-                let _ = stop_tx.send(true);
-            }
-            Err(e) => {
-                tracing::warn!("cannot listen for Ctrl-C ({e}); stop the plant with a signal");
-                // keep the sender alive: the plant runs until the process ends
-                std::future::pending::<()>().await;
-                drop(stop_tx);
-            }
-        }
-    });
-    stop_rx
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()?;
+    std::thread::Builder::new()
+        .name("sixdof-ctrl-c".into())
+        .spawn(move || {
+            rt.block_on(async move {
+                match tokio::signal::ctrl_c().await {
+                    Ok(()) => {
+                        tracing::info!("Ctrl-C: stopping");
+                        let _ = stop_tx.send(true);
+                    }
+                    Err(e) => {
+                        tracing::warn!(
+                            "cannot listen for Ctrl-C ({e}); stop the plant with a signal"
+                        );
+                        // keep the sender alive: the plant runs until the process ends
+                        std::future::pending::<()>().await;
+                        drop(stop_tx);
+                    }
+                }
+            })
+        })?;
+    Ok(stop_rx)
 }
 
 /// Run a plant in the calling thread until Ctrl-C; returns its final statistics.

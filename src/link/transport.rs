@@ -18,22 +18,30 @@
 //! The ground station (any link): one UDP socket on `BIND:0`, telemetry to the `--gcs`
 //! address, messages accepted from any sender.
 //!
-//! One current-thread tokio runtime runs it all; the physics step happens inline, between
-//! socket events (it takes microseconds). A protocol names its socket kind and port in its
-//! [`super::registry::Registered`] facts; a new kind of socket would be added here.
+//! One thread serves the autopilot on a blocking socket, so that a lockstep cycle is one
+//! read and one write system call; the physics step happens inline, between them (it
+//! takes microseconds). The read's timeout is the host's next deadline
+//! ([`Host::next_deadline`]: the lockstep timeout, the freewheel pace, telemetry, the
+//! status line), set in power-of-two steps so that it is changed only when the deadline
+//! moves by a step, not every cycle; a read that times out is followed by the host's poll
+//! as a message is. The ground-station socket is read on a thread of its own, which hands
+//! each datagram over a channel: the serving thread takes them (without a system call)
+//! between steps, and its read timeout is capped at [`GCS_LATENCY`] while a GCS is
+//! configured, so a GCS message waits at most that long when nothing else happens. The TCP
+//! listener is polled while no autopilot is connected. A protocol names its socket kind
+//! and port in its [`super::registry::Registered`] facts; a new kind of socket would be
+//! added here.
 //!
 //! May use: the rest of [`crate::link`] (the host).
 
 use super::host::{Host, Hosted, LinkStats, Outbox};
 use super::registry::{LinkKind, SocketKind};
-use std::io;
-use std::net::{IpAddr, Ipv4Addr, SocketAddr};
-use std::sync::{Arc, Mutex};
-use std::time::Duration;
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
-use tokio::net::{TcpListener, TcpStream, UdpSocket};
+use std::io::{self, Read, Write};
+use std::net::{IpAddr, Ipv4Addr, SocketAddr, TcpListener, TcpStream, UdpSocket};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, mpsc};
+use std::time::{Duration, Instant};
 use tokio::sync::watch;
-use tokio::time::Instant;
 
 /// PX4's simulator TCP port for instance 0 (`px4-rc.mavlinksim`: 4560 + instance).
 pub const PX4_TCP_PORT_BASE: u16 = 4560;
@@ -44,8 +52,16 @@ pub const PX4_UDP_PORT_BASE: u16 = 14560;
 pub const ARDUPILOT_JSON_PORT_BASE: u16 = 9002;
 /// ArduPilot moves its ports by this much per instance (`-I N`).
 pub const ARDUPILOT_INSTANCE_STRIDE: u16 = 10;
-/// Datagrams taken from a socket per wake-up.
-const RECV_BATCH: usize = 64;
+/// The longest a blocking read waits before the serving thread looks at the stop signal
+/// and the statistics again.
+const MAX_WAIT: Duration = Duration::from_millis(50);
+/// The longest a GCS datagram waits for the serving thread when nothing else happens.
+pub const GCS_LATENCY: Duration = Duration::from_millis(5);
+/// The shortest read timeout (a nearer deadline is polled for without waiting).
+const MIN_WAIT: Duration = Duration::from_micros(50);
+/// Ground-station datagrams queued between steps before more are dropped (counted as the
+/// socket would drop them: not at all).
+const GCS_QUEUE: usize = 256;
 /// How often the shared statistics are refreshed (a lock and a copy of ~400 bytes).
 const STATS_PERIOD: Duration = Duration::from_millis(1);
 
@@ -173,33 +189,6 @@ pub fn ardupilot_port(instance: u16) -> io::Result<u16> {
     )
 }
 
-async fn read_some(
-    conn: &mut Option<(TcpStream, SocketAddr)>,
-    buf: &mut [u8],
-) -> io::Result<usize> {
-    match conn {
-        Some((s, _)) => s.read(buf).await,
-        None => std::future::pending().await,
-    }
-}
-
-async fn accept_if(
-    listener: Option<&TcpListener>,
-    enabled: bool,
-) -> io::Result<(TcpStream, SocketAddr)> {
-    match listener {
-        Some(l) if enabled => l.accept().await,
-        _ => std::future::pending().await,
-    }
-}
-
-async fn recv_if(socket: Option<&UdpSocket>, buf: &mut [u8]) -> io::Result<(usize, SocketAddr)> {
-    match socket {
-        Some(s) => s.recv_from(buf).await,
-        None => std::future::pending().await,
-    }
-}
-
 /// The autopilot side of a running transport.
 struct AutopilotIo {
     listener: Option<TcpListener>,
@@ -208,17 +197,106 @@ struct AutopilotIo {
     udp: Option<UdpSocket>,
     /// UDP to a peer: where datagrams without an address go.
     target: Option<SocketAddr>,
+    /// The read timeout the reading socket has now.
+    timeout: Option<Duration>,
+    /// Whether the last wait timed out: only then is a short timeout made longer (while
+    /// messages flow, a shorter one than needed costs nothing and a change costs a call).
+    idle: bool,
+}
+
+/// What one wait on the autopilot socket brought.
+enum Event {
+    /// Bytes (a read, or a datagram) from a peer, in the receive buffer.
+    Bytes(usize, SocketAddr),
+    Accepted(TcpStream, SocketAddr),
+    Closed(String),
+    /// Nothing before the timeout.
+    Idle,
+}
+
+/// Whether a socket whose read timeout is `now` needs `step` set.
+fn needs(now: Option<Duration>, step: Duration, idle: bool) -> bool {
+    match now {
+        None => true,
+        Some(t) => t > step || (idle && t < step),
+    }
+}
+
+/// The read timeout for a wait of `wait`: the largest power-of-two multiple of
+/// [`MIN_WAIT`] not beyond it, so that it is the same from cycle to cycle while the
+/// deadline is far and shorter, never longer, than the wait.
+fn timeout_step(wait: Duration) -> Duration {
+    let ratio = (wait.as_nanos() / MIN_WAIT.as_nanos()).max(1) as u64;
+    let step = 1u64 << (63 - ratio.leading_zeros());
+    MIN_WAIT * step as u32
 }
 
 impl AutopilotIo {
+    /// Wait at most about `wait` for the autopilot: one blocking read (TCP, UDP), or, while
+    /// no TCP autopilot is connected, a look at the listener and a sleep.
+    fn wait(&mut self, wait: Duration, buf: &mut [u8]) -> Event {
+        let step = timeout_step(wait);
+        if let Some((s, peer)) = &mut self.conn {
+            if needs(self.timeout, step, self.idle) {
+                if let Err(e) = s.set_read_timeout(Some(step)) {
+                    return Event::Closed(format!("cannot set the read timeout: {e}"));
+                }
+                self.timeout = Some(step);
+            }
+            let r = s.read(buf);
+            self.idle = matches!(&r, Err(e) if is_timeout(e));
+            return match r {
+                Ok(0) => Event::Closed("connection closed by the autopilot".into()),
+                Ok(n) => Event::Bytes(n, *peer),
+                Err(e) if is_timeout(&e) => Event::Idle,
+                Err(e) => Event::Closed(format!("read error: {e}")),
+            };
+        }
+        if let Some(l) = &self.listener {
+            return match l.accept() {
+                Ok((s, peer)) => Event::Accepted(s, peer),
+                Err(e) => {
+                    if !is_timeout(&e) {
+                        tracing::warn!("accept failed: {e}");
+                    }
+                    std::thread::sleep(step.min(Duration::from_millis(10)));
+                    Event::Idle
+                }
+            };
+        }
+        if let Some(s) = &self.udp {
+            if needs(self.timeout, step, self.idle) {
+                if let Err(e) = s.set_read_timeout(Some(step)) {
+                    tracing::warn!("cannot set the read timeout: {e}");
+                    std::thread::sleep(step);
+                    return Event::Idle;
+                }
+                self.timeout = Some(step);
+            }
+            let r = s.recv_from(buf);
+            self.idle = r.is_err();
+            return match r {
+                Ok((n, peer)) => Event::Bytes(n, peer),
+                Err(e) => {
+                    if !is_timeout(&e) {
+                        tracing::debug!("receive error on the autopilot socket: {e}");
+                    }
+                    Event::Idle
+                }
+            };
+        }
+        std::thread::sleep(step);
+        Event::Idle
+    }
+
     /// Send what the host queued for the autopilot, then forget it. A failed write closes a
     /// TCP connection; every datagram (message) that could not go is counted.
-    async fn flush<P: Hosted>(&mut self, t0: Instant, host: &mut Host<P>, out: &mut Outbox) {
+    fn flush<P: Hosted>(&mut self, t0: Instant, host: &mut Host<P>, out: &mut Outbox) {
         if out.autopilot.is_empty() {
             return;
         }
         if let Some((s, _)) = &mut self.conn {
-            if let Err(e) = s.write_all(out.autopilot.bytes()).await {
+            if let Err(e) = s.write_all(out.autopilot.bytes()) {
                 host.count_send_errors(out.autopilot.len() as u64);
                 out.autopilot.clear();
                 let reason = format!("write error: {e}");
@@ -228,7 +306,7 @@ impl AutopilotIo {
             let mut errors = 0;
             for (d, to) in out.autopilot.iter() {
                 match to.or(self.target) {
-                    Some(to) if s.send_to(d, to).await.is_ok() => {}
+                    Some(to) if s.send_to(d, to).is_ok() => {}
                     _ => errors += 1,
                 }
             }
@@ -239,172 +317,163 @@ impl AutopilotIo {
 
     fn drop_connection<P: Hosted>(&mut self, host: &mut Host<P>, now: Duration, reason: &str) {
         self.conn = None;
+        self.timeout = None;
         host.disconnected(now, reason);
     }
 }
 
-/// Run `host` on its sockets until `stop` turns true. Returns the final statistics.
-/// `stats` is refreshed every millisecond; `print_status` prints the status line to stderr.
-pub async fn serve<P: Hosted>(
+/// A timed-out blocking read (Linux: EAGAIN; others: ETIMEDOUT).
+fn is_timeout(e: &io::Error) -> bool {
+    matches!(
+        e.kind(),
+        io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut | io::ErrorKind::Interrupted
+    )
+}
+
+/// The ground station's reading thread: every datagram into `queue` until `done`.
+fn gcs_reader(
+    socket: UdpSocket,
+    queue: mpsc::SyncSender<Vec<u8>>,
+    done: Arc<AtomicBool>,
+) -> io::Result<std::thread::JoinHandle<()>> {
+    socket.set_read_timeout(Some(MAX_WAIT))?;
+    std::thread::Builder::new()
+        .name("sixdof-gcs".into())
+        .spawn(move || {
+            let mut buf = vec![0u8; 65536];
+            while !done.load(Ordering::Relaxed) {
+                match socket.recv_from(&mut buf) {
+                    Ok((n, _peer)) => {
+                        // a full queue drops the datagram, as a full socket buffer would
+                        if let Err(mpsc::TrySendError::Disconnected(_)) =
+                            queue.try_send(buf[..n].to_vec())
+                        {
+                            break;
+                        }
+                    }
+                    Err(e) if is_timeout(&e) => {}
+                    Err(e) => {
+                        tracing::debug!("receive error on the GCS socket: {e}");
+                        std::thread::sleep(Duration::from_millis(1));
+                    }
+                }
+            }
+        })
+}
+
+/// Run `host` on its sockets until `stop` turns true (looked at at least every
+/// [`MAX_WAIT`]). Returns the final statistics. `stats` is refreshed every millisecond
+/// while the plant works; `print_status` prints the status line to stderr.
+pub fn serve<P: Hosted>(
     mut host: Host<P>,
     sockets: BoundSockets,
-    mut stop: watch::Receiver<bool>,
+    stop: watch::Receiver<bool>,
     stats: Arc<Mutex<LinkStats>>,
     print_status: bool,
 ) -> io::Result<LinkStats> {
     let t0 = Instant::now();
     let endpoints = sockets.endpoints;
-    let mut ap = match sockets.autopilot {
+    let mut ap = AutopilotIo {
+        listener: None,
+        conn: None,
+        udp: None,
+        target: None,
+        timeout: None,
+        idle: true,
+    };
+    match sockets.autopilot {
         AutopilotSocket::TcpServer(l) => {
             tracing::info!(
                 "listening for the autopilot on tcp://{}",
                 endpoints.px4_local
             );
-            AutopilotIo {
-                listener: Some(TcpListener::from_std(l)?),
-                conn: None,
-                udp: None,
-                target: None,
-            }
+            ap.listener = Some(l);
         }
         AutopilotSocket::UdpPeer { socket, target } => {
             tracing::info!(
                 "sending to the autopilot on udp://{target} from {}",
                 endpoints.px4_local
             );
-            AutopilotIo {
-                listener: None,
-                conn: None,
-                udp: Some(UdpSocket::from_std(socket)?),
-                target: Some(target),
-            }
+            socket.set_nonblocking(false)?;
+            ap.udp = Some(socket);
+            ap.target = Some(target);
         }
         AutopilotSocket::UdpServer(socket) => {
             tracing::info!(
                 "listening for the autopilot on udp://{}, answering each datagram to its source",
                 endpoints.px4_local
             );
-            AutopilotIo {
-                listener: None,
-                conn: None,
-                udp: Some(UdpSocket::from_std(socket)?),
-                target: None,
-            }
+            socket.set_nonblocking(false)?;
+            ap.udp = Some(socket);
         }
-    };
+    }
+    let done = Arc::new(AtomicBool::new(false));
+    let mut gcs_thread = None;
     let gcs = match sockets.gcs {
-        Some((s, remote)) => Some((UdpSocket::from_std(s)?, remote)),
+        Some((s, remote)) => {
+            s.set_nonblocking(false)?;
+            let (tx, rx) = mpsc::sync_channel(GCS_QUEUE);
+            gcs_thread = Some(gcs_reader(s.try_clone()?, tx, done.clone())?);
+            Some((s, remote, rx))
+        }
         None => None,
     };
     if let (Some(l), Some(r)) = (endpoints.gcs_local, endpoints.gcs_remote) {
         tracing::info!("ground station telemetry to udp://{r} from {l}");
     }
+    let cap = if gcs.is_some() { GCS_LATENCY } else { MAX_WAIT };
 
     let mut rx = vec![0u8; 65536];
-    let mut urx = vec![0u8; 65536];
-    let mut grx = vec![0u8; 65536];
     let mut out = Outbox::new();
     let mut next_stats = Duration::ZERO;
     host.start(t0.elapsed());
-
-    let timer = tokio::time::sleep(Duration::ZERO);
-    tokio::pin!(timer);
     let mut stats_dirty = false;
-    loop {
-        let mut deadline = host
-            .next_deadline()
-            .min(t0.elapsed() + Duration::from_secs(3600));
-        if stats_dirty {
-            deadline = deadline.min(next_stats);
+    while !*stop.borrow() {
+        let deadline = host.next_deadline();
+        let now = t0.elapsed();
+        if deadline > now + MIN_WAIT {
+            let mut wait = (deadline - now).min(cap);
+            if stats_dirty {
+                wait = wait.min(STATS_PERIOD);
+            }
+            match ap.wait(wait, &mut rx) {
+                Event::Bytes(n, peer) => {
+                    host.receive(t0.elapsed(), &rx[..n], peer, &mut out);
+                    ap.flush(t0, &mut host, &mut out);
+                }
+                Event::Accepted(s, peer) => {
+                    if let Err(e) = s.set_nonblocking(false) {
+                        tracing::warn!("cannot make the connection blocking: {e}");
+                    }
+                    if let Err(e) = s.set_nodelay(true) {
+                        tracing::warn!("cannot set TCP_NODELAY: {e}");
+                    }
+                    tracing::info!(%peer, "autopilot connected over TCP");
+                    ap.conn = Some((s, peer));
+                    ap.timeout = None;
+                    host.connected(t0.elapsed());
+                }
+                Event::Closed(reason) => {
+                    let now = t0.elapsed();
+                    ap.drop_connection(&mut host, now, &reason);
+                }
+                Event::Idle => {}
+            }
         }
-        timer.as_mut().reset(t0 + deadline);
-        let accepting = ap.conn.is_none();
-        tokio::select! {
-            biased;
-            r = stop.changed() => {
-                if r.is_err() || *stop.borrow() {
-                    break;
-                }
+        if let Some((_, _, queue)) = &gcs {
+            let now = t0.elapsed();
+            while let Ok(d) = queue.try_recv() {
+                host.gcs_receive(now, &d, &mut out);
             }
-            r = read_some(&mut ap.conn, &mut rx) => {
-                let now = t0.elapsed();
-                match r {
-                    Ok(0) => ap.drop_connection(&mut host, now, "connection closed by the autopilot"),
-                    Ok(n) => {
-                        if let Some((_, peer)) = ap.conn {
-                            host.receive(now, &rx[..n], peer, &mut out);
-                        }
-                        ap.flush(t0, &mut host, &mut out).await;
-                    }
-                    Err(e) => {
-                        let reason = format!("read error: {e}");
-                        ap.drop_connection(&mut host, now, &reason);
-                    }
-                }
-            }
-            r = accept_if(ap.listener.as_ref(), accepting) => {
-                match r {
-                    Ok((s, peer)) => {
-                        if let Err(e) = s.set_nodelay(true) {
-                            tracing::warn!("cannot set TCP_NODELAY: {e}");
-                        }
-                        tracing::info!(%peer, "autopilot connected over TCP");
-                        ap.conn = Some((s, peer));
-                        host.connected(t0.elapsed());
-                    }
-                    Err(e) => {
-                        tracing::warn!("accept failed: {e}");
-                        tokio::time::sleep(Duration::from_millis(10)).await;
-                    }
-                }
-            }
-            r = recv_if(ap.udp.as_ref(), &mut urx) => {
-                // take what else is queued (up to a batch) before going round the loop;
-                // every datagram read is handled (none is read past the batch) and
-                // answered before the next is read
-                let mut first = Some(r);
-                for _ in 0..RECV_BATCH {
-                    let r = match (first.take(), &ap.udp) {
-                        (Some(r), _) => r,
-                        (None, Some(s)) => s.try_recv_from(&mut urx),
-                        (None, None) => break,
-                    };
-                    match r {
-                        Ok((n, peer)) => {
-                            host.receive(t0.elapsed(), &urx[..n], peer, &mut out);
-                            ap.flush(t0, &mut host, &mut out).await;
-                        }
-                        Err(e) if e.kind() == io::ErrorKind::WouldBlock => break,
-                        Err(e) => {
-                            tracing::debug!("receive error on the autopilot socket: {e}");
-                            break;
-                        }
-                    }
-                }
-            }
-            r = recv_if(gcs.as_ref().map(|(s, _)| s), &mut grx) => {
-                let now = t0.elapsed();
-                let mut first = Some(r);
-                for _ in 0..RECV_BATCH {
-                    let r = match (first.take(), &gcs) {
-                        (Some(r), _) => r,
-                        (None, Some((s, _))) => s.try_recv_from(&mut grx),
-                        (None, None) => break,
-                    };
-                    let Ok((n, _peer)) = r else { break };
-                    host.gcs_receive(now, &grx[..n], &mut out);
-                }
-            }
-            _ = &mut timer => {}
         }
 
         let now = t0.elapsed();
         host.poll(now, &mut out);
-        ap.flush(t0, &mut host, &mut out).await;
-        if let Some((s, target)) = &gcs {
+        ap.flush(t0, &mut host, &mut out);
+        if let Some((s, target, _)) = &gcs {
             let mut errors = 0;
             for (d, _) in out.gcs.iter() {
-                if s.send_to(d, *target).await.is_err() {
+                if s.send_to(d, *target).is_err() {
                     errors += 1;
                 }
             }
@@ -424,6 +493,10 @@ pub async fn serve<P: Hosted>(
         } else {
             stats_dirty = true;
         }
+    }
+    done.store(true, Ordering::Relaxed);
+    if let Some(t) = gcs_thread {
+        let _ = t.join();
     }
     host.finish();
     publish(&host, &stats);
