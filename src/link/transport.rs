@@ -59,8 +59,8 @@ const MAX_WAIT: Duration = Duration::from_millis(50);
 pub const GCS_LATENCY: Duration = Duration::from_millis(5);
 /// The shortest read timeout (a nearer deadline is polled for without waiting).
 const MIN_WAIT: Duration = Duration::from_micros(50);
-/// Ground-station datagrams queued between steps before more are dropped (counted as the
-/// socket would drop them: not at all).
+/// Ground-station datagrams queued between steps; beyond it more are dropped uncounted, as
+/// a full socket buffer drops them.
 const GCS_QUEUE: usize = 256;
 /// How often the shared statistics are refreshed (a lock and a copy of ~400 bytes).
 const STATS_PERIOD: Duration = Duration::from_millis(1);
