@@ -46,12 +46,7 @@ const AP_HEXA_X: [(f64, f64); 6] = [
 ];
 
 fn hover() -> TrimRequest {
-    TrimRequest {
-        airspeed_mps: None,
-        climb_rad: 0.0,
-        turn_rate_rps: 0.0,
-        heading_rad: 0.0,
-    }
+    TrimRequest::level(None)
 }
 
 /// The trim world at `alt_m` (over PX4's home, 488 m) with `SIM_ENGINE_FAIL = fail`.

@@ -252,12 +252,7 @@ const W_MAX: f64 = 1100.0;
 const MASS_KG: f64 = 1.55;
 
 fn hover() -> TrimRequest {
-    TrimRequest {
-        airspeed_mps: None,
-        climb_rad: 0.0,
-        turn_rate_rps: 0.0,
-        heading_rad: 0.0,
-    }
+    TrimRequest::level(None)
 }
 
 /// Momentum (and blade-element) theory for a fixed-pitch rotor: T = C_T rho A (w R)^2 with

@@ -8,12 +8,7 @@ use sixdof::sim::{CHANNELS, Scenario, Stop, World};
 use std::path::Path;
 
 fn level(airspeed: Option<f64>) -> TrimRequest {
-    TrimRequest {
-        airspeed_mps: airspeed,
-        climb_rad: 0.0,
-        turn_rate_rps: 0.0,
-        heading_rad: 0.0,
-    }
+    TrimRequest::level(airspeed)
 }
 
 /// A world trimmed for level flight (or hover) at `alt_m` over a sea-level home, started

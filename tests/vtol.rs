@@ -12,12 +12,7 @@ use sixdof::sim::trim::{Trim, TrimRequest, check_request, trim, world_over};
 use sixdof::sim::{Scenario, World};
 
 fn request(airspeed: Option<f64>) -> TrimRequest {
-    TrimRequest {
-        airspeed_mps: airspeed,
-        climb_rad: 0.0,
-        turn_rate_rps: 0.0,
-        heading_rad: 0.0,
-    }
+    TrimRequest::level(airspeed)
 }
 
 /// A world trimmed at 100 m over a sea-level home (hover: airspeed 0; cruise: the

@@ -45,6 +45,18 @@ pub struct TrimRequest {
     pub heading_rad: f64,
 }
 
+impl TrimRequest {
+    /// Straight and level (or a hover when `airspeed_mps` is None or 0), heading north.
+    pub fn level(airspeed_mps: Option<f64>) -> Self {
+        TrimRequest {
+            airspeed_mps,
+            climb_rad: 0.0,
+            turn_rate_rps: 0.0,
+            heading_rad: 0.0,
+        }
+    }
+}
+
 /// A trimmed flight condition.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trim {
