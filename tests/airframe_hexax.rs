@@ -99,8 +99,8 @@ fn thrust_balance(world: &World, dead: usize, fixed: usize, t_fixed: f64) -> Opt
 // ------------------------------------------------------------------------------------------
 // sixdof check, hover
 
-/// `sixdof check hexax` lists six rotors of 21.88 N each (kF (1600 rad/s)^2 at sea level) and
-/// counts them together: 131.31 N, 5.00 x the weight of 2.68 kg at g0 (26.28 N); the hover
+/// `sixdof check hexax` lists six rotors of 19.23 N each (kF (1500 rad/s)^2 at sea level) and
+/// counts them together: 115.41 N, 4.39 x the weight of 2.68 kg at g0 (26.28 N); the hover
 /// line is the trim at 588 m.
 #[test]
 fn check_counts_six_rotors_lifting_five_times_the_weight() {
@@ -115,14 +115,14 @@ fn check_counts_six_rotors_lifting_five_times_the_weight() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert_eq!(
-        text.matches("max static thrust 21.88 N at sea level (0.83 x weight)")
+        text.matches("max static thrust 19.23 N at sea level (0.73 x weight)")
             .count(),
         6,
         "{text}"
     );
     for line in [
         "mass: 2.6800 kg",
-        "lift: 6 propulsors lift 131.31 N together at sea level (5.00 x weight)",
+        "lift: 6 propulsors lift 115.41 N together at sea level (4.39 x weight)",
         "hover at 588 m (`sixdof trim hexax`): 6 motors at",
         "channel  5: motor6_rear_left throttle [ArduPilot SERVO6]",
     ] {
