@@ -578,6 +578,12 @@ impl Propulsor {
         }
     }
 
+    /// The upward part (against body z, with the propulsor where the airframe file puts it)
+    /// of [`Propulsor::max_static_thrust_n`], N: what it can lift in a hover.
+    pub fn max_static_lift_n(&self, density_kgpm3: f64) -> f64 {
+        self.max_static_thrust_n(density_kgpm3) * (-self.axis_b.z).max(0.0)
+    }
+
     /// The thrust at full command, armed, steady, in still air at `density_kgpm3` and
     /// altitude 0 (for `sixdof check` reports: thrust-to-weight).
     pub fn max_static_thrust_n(&self, density_kgpm3: f64) -> f64 {

@@ -19,7 +19,7 @@ pub fn figures(airframe: &str, vehicle: &Vehicle) -> String {
     let lifts: Vec<f64> = vehicle
         .propulsors
         .iter()
-        .map(|p| p.max_static_thrust_n(crate::atmosphere::RHO0_KGPM3) * (-p.axis_b.z).max(0.0))
+        .map(|p| p.max_static_lift_n(crate::atmosphere::RHO0_KGPM3))
         .filter(|&t| t > 0.0)
         .collect();
     if lifts.is_empty() {
@@ -40,13 +40,7 @@ pub fn figures(airframe: &str, vehicle: &Vehicle) -> String {
     let Ok(world) = trim::world_for(airframe, alt_m) else {
         return r;
     };
-    let req = TrimRequest {
-        airspeed_mps: None,
-        climb_rad: 0.0,
-        turn_rate_rps: 0.0,
-        heading_rad: 0.0,
-    };
-    let t = trim::trim(&world, &req);
+    let t = trim::trim(&world, &TrimRequest::level(None));
     let commands: Vec<f64> = t
         .trimmed_channels
         .iter()

@@ -139,7 +139,7 @@ fn check_honoured(world: &World, req: &TrimRequest) -> Result<(), String> {
         let up_n: f64 = vehicle
             .propulsors
             .iter()
-            .map(|p| p.max_static_thrust_n(rho) * (-p.axis_b.z).max(0.0))
+            .map(|p| p.max_static_lift_n(rho))
             .sum();
         if up_n < weight_n {
             let instead = match vehicle.cruise_airspeed_mps {
