@@ -16,14 +16,23 @@
 //! ping-pongs run back to back, in alternating order, and the round's plant share is the
 //! difference of the two batch means. The figures are medians over the rounds, with a
 //! distribution-free 95 % confidence interval of the median (the order statistics at
-//! n/2 -+ 1.96 sqrt(n)/2, the binomial's normal approximation). Nothing is pinned to a core.
+//! n/2 -+ 1.96 sqrt(n)/2, the binomial's normal approximation).
 //!
 //! The wall-clock share also holds the wake-ups of the threads, which depend on where the
 //! scheduler puts them: a thread woken on another core than its waker waits for that core
 //! to wake, and the waker pays for the cross-core wake-up (on a virtual machine both are
-//! hypervisor round trips). The scheduler settles the placement per run, so between runs
-//! the share can move by more than the plant's own work while each run's interval stays
-//! narrow. So the same rounds also give the CPU time the serving thread (the plant's, the
+//! hypervisor round trips, several microseconds). Left to the scheduler, the plant's thread
+//! and the echo's can land differently (one beside the autopilot, the other across), and the
+//! difference then measures the placement, not the plant. So the link is measured in three
+//! placements, each applied to the plant's thread and the echo's alike:
+//! - the scheduler's: nothing pinned, as a plant runs by default;
+//! - one core: the autopilot, the plant's thread and the echo's pinned to CPU 0, so that no
+//!   wake-up crosses cores;
+//! - two cores: the autopilot on CPU 0, the plant's thread and the echo's on CPU 1, so that
+//!   every wake-up crosses (skipped on a single-CPU machine).
+//!
+//! The pinned placements compare like with like; the scheduler's shows what an unpinned run
+//! can see. The same rounds also give the CPU time the serving thread (the plant's, the
 //! echo's) spent per cycle, from Linux's per-thread `schedstat`, kernel time (the sockets,
 //! the wake-ups it sends) included, which says where the time goes.
 //!
@@ -53,7 +62,7 @@ const BATCH: usize = 100;
 /// Cycles before the measurement (connections, caches, the plant's first steps).
 const WARM_UP: usize = 2000;
 /// PX4 instance (TCP port 4560 + N) and ArduPilot instance (UDP port 9002 + 10 N) of the
-/// bench's plants.
+/// bench's first plants; each placement's plants take the next pair.
 const PX4_INSTANCE: u16 = 60;
 const ARDUPILOT_INSTANCE: u16 = 61;
 /// ArduPilot's physics rate in the servo packets: the plant's 250 Hz.
@@ -255,6 +264,87 @@ fn thread_cpu_ns(name: &str) -> Option<u64> {
     None
 }
 
+/// The Linux thread id of the thread of this process named `name`.
+fn thread_id(name: &str) -> Option<libc::pid_t> {
+    for entry in std::fs::read_dir("/proc/self/task").ok()? {
+        let path = entry.ok()?.path();
+        if std::fs::read_to_string(path.join("comm")).ok()?.trim() == name {
+            return path.file_name()?.to_str()?.parse().ok();
+        }
+    }
+    None
+}
+
+/// Where the autopilot (the bench's own thread) and the serving threads run.
+#[derive(Clone, Copy, PartialEq)]
+enum Placement {
+    /// Nothing pinned: the scheduler's choice.
+    Scheduler,
+    /// The autopilot and the serving thread on CPU 0.
+    OneCore,
+    /// The autopilot on CPU 0, the serving thread on CPU 1.
+    TwoCores,
+}
+
+impl Placement {
+    fn name(self) -> &'static str {
+        match self {
+            Placement::Scheduler => "scheduler's placement (nothing pinned)",
+            Placement::OneCore => "one core (autopilot, plant, echo on CPU 0)",
+            Placement::TwoCores => "two cores (autopilot on CPU 0, plant and echo on CPU 1)",
+        }
+    }
+
+    /// The CPUs of the autopilot and of the serving thread; None where nothing is pinned.
+    fn cpus(self) -> Option<(usize, usize)> {
+        match self {
+            Placement::Scheduler => None,
+            Placement::OneCore => Some((0, 0)),
+            Placement::TwoCores => Some((0, 1)),
+        }
+    }
+
+    /// Pin the calling thread (the autopilot) for this placement, or unpin it.
+    fn pin_autopilot(self) {
+        set_affinity(0, self.cpus().map(|c| c.0));
+    }
+
+    /// Pin the thread named `name` as this placement's serving thread. A new thread takes
+    /// its name once it runs, so it is looked for for up to a second.
+    fn pin_server(self, name: &str) {
+        if let Some(cpus) = self.cpus() {
+            let tid = (0..100)
+                .find_map(|_| {
+                    thread_id(name).or_else(|| {
+                        std::thread::sleep(Duration::from_millis(10));
+                        None
+                    })
+                })
+                .unwrap_or_else(|| panic!("no thread named {name}"));
+            set_affinity(tid, Some(cpus.1));
+        }
+    }
+}
+
+/// Bind thread `tid` (0: the calling thread) to `cpu`, or to every CPU for None.
+fn set_affinity(tid: libc::pid_t, cpu: Option<usize>) {
+    // SAFETY: cpu_set_t is plain data, zeroed is the empty set; the macros and the call only
+    // read and write the set passed by reference.
+    unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        match cpu {
+            Some(c) => libc::CPU_SET(c, &mut set),
+            None => (0..libc::CPU_SETSIZE as usize).for_each(|c| libc::CPU_SET(c, &mut set)),
+        }
+        let rc = libc::sched_setaffinity(tid, std::mem::size_of::<libc::cpu_set_t>(), &set);
+        assert!(
+            rc == 0 || cpu.is_none(),
+            "pinning thread {tid} to CPU {cpu:?}: {}",
+            std::io::Error::last_os_error()
+        );
+    }
+}
+
 /// One side of a round: the cycle, and the name of the thread that serves it.
 struct Side<'a> {
     cycle: &'a mut dyn FnMut(),
@@ -357,15 +447,19 @@ fn report(name: &str, rounds: &[Round]) -> String {
     }
 }
 
-/// Cycles of the PX4 TCP plant against its raw ping-pong.
-fn px4_tcp() -> Vec<Round> {
+/// Cycles of the PX4 TCP plant (instance `instance`) against its raw ping-pong, in
+/// `placement`.
+fn px4_tcp(placement: Placement, instance: u16) -> Vec<Round> {
+    placement.pin_autopilot();
     let plant = link::spawn(RunConfig {
-        instance: PX4_INSTANCE,
+        instance,
         speed: Speed::Max,
         status_line: false,
         ..RunConfig::default()
     })
     .expect("the PX4 plant");
+    let plant_thread = format!("sixdof-plant-{instance}");
+    placement.pin_server(&plant_thread);
     let mut client = Px4Client::connect(plant.endpoints.px4_local);
     for _ in 0..WARM_UP {
         client.cycle();
@@ -373,6 +467,7 @@ fn px4_tcp() -> Vec<Round> {
     let (reply, len_in) = client.sample_reply();
     let len_out = reply.len();
     let (addr, echo) = tcp_echo(len_in, reply);
+    placement.pin_server(ECHO_THREAD);
     let mut raw = Px4Client::connect(addr);
     for _ in 0..WARM_UP {
         raw.cycle();
@@ -380,7 +475,7 @@ fn px4_tcp() -> Vec<Round> {
     let rounds = interleaved(
         Side {
             cycle: &mut || client.cycle(),
-            thread: format!("sixdof-plant-{PX4_INSTANCE}"),
+            thread: plant_thread,
         },
         Side {
             cycle: &mut || raw.cycle(),
@@ -398,16 +493,20 @@ fn px4_tcp() -> Vec<Round> {
     rounds
 }
 
-/// Frames of the ArduPilot JSON plant against its raw ping-pong.
-fn ardupilot_json() -> Vec<Round> {
+/// Frames of the ArduPilot JSON plant (instance `instance`) against its raw ping-pong, in
+/// `placement`.
+fn ardupilot_json(placement: Placement, instance: u16) -> Vec<Round> {
+    placement.pin_autopilot();
     let plant = link::spawn(RunConfig {
-        instance: ARDUPILOT_INSTANCE,
+        instance,
         link: LinkKind::ArduPilotJson,
         speed: Speed::Max,
         status_line: false,
         ..RunConfig::default()
     })
     .expect("the ArduPilot plant");
+    let plant_thread = format!("sixdof-plant-{instance}");
+    placement.pin_server(&plant_thread);
     let mut client = ArduPilotClient::connect(plant.endpoints.px4_local);
     for _ in 0..WARM_UP {
         client.cycle();
@@ -415,6 +514,7 @@ fn ardupilot_json() -> Vec<Round> {
     let reply = client.buf[..client.last].to_vec();
     let (len_in, len_out) = (client.packet.len(), reply.len());
     let (addr, echo) = udp_echo(reply);
+    placement.pin_server(ECHO_THREAD);
     let mut raw = ArduPilotClient::connect(addr);
     for _ in 0..WARM_UP {
         raw.cycle();
@@ -422,7 +522,7 @@ fn ardupilot_json() -> Vec<Round> {
     let rounds = interleaved(
         Side {
             cycle: &mut || client.cycle(),
-            thread: format!("sixdof-plant-{ARDUPILOT_INSTANCE}"),
+            thread: plant_thread,
         },
         Side {
             cycle: &mut || raw.cycle(),
@@ -520,20 +620,39 @@ fn main() {
         "lockstep over loopback: {ROUNDS} rounds of {BATCH} plant cycles and {BATCH} raw ping-pongs, \
          interleaved; median [95 % CI of the median], us"
     );
-    println!(
-        "  {:<22} {:<22} {:<22} plant share",
-        "link", "total cycle", "raw ping-pong"
-    );
-    let px4 = report("PX4 TCP", &px4_tcp());
-    let ardupilot = report("ArduPilot JSON (UDP)", &ardupilot_json());
-    println!(
-        "the same rounds in CPU time of the serving thread (plant, echo) per cycle, sockets included; median [95 % CI], us"
-    );
-    println!(
-        "  {:<22} {:<22} {:<22} plant share",
-        "link", "plant thread", "echo thread"
-    );
-    println!("{px4}\n{ardupilot}");
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let placements = [
+        Placement::Scheduler,
+        Placement::OneCore,
+        Placement::TwoCores,
+    ];
+    let mut instance = 0;
+    for placement in placements {
+        if placement == Placement::TwoCores && cpus < 2 {
+            println!("{}: skipped, one CPU", placement.name());
+            continue;
+        }
+        println!("{}", placement.name());
+        println!(
+            "  {:<22} {:<22} {:<22} plant share",
+            "link", "total cycle", "raw ping-pong"
+        );
+        let px4 = report("PX4 TCP", &px4_tcp(placement, PX4_INSTANCE + instance));
+        let ardupilot = report(
+            "ArduPilot JSON (UDP)",
+            &ardupilot_json(placement, ARDUPILOT_INSTANCE + instance),
+        );
+        instance += 2;
+        println!(
+            "  the same rounds in CPU time of the serving thread (plant, echo) per cycle, sockets included; median [95 % CI], us"
+        );
+        println!(
+            "  {:<22} {:<22} {:<22} plant share",
+            "link", "plant thread", "echo thread"
+        );
+        println!("{px4}\n{ardupilot}");
+    }
+    Placement::Scheduler.pin_autopilot();
     println!("in-process, no sockets: median of {ROUNDS} batch means [95 % CI], us");
     println!(
         "  {:<50} {}",
