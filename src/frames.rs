@@ -47,6 +47,17 @@ pub fn euler_from_quat(q: &Quat) -> Euler321 {
     }
 }
 
+/// The length sqrt(x^2 + y^2) of a plane vector.
+///
+/// Not `f64::hypot`: that scales its arguments to survive overflow and underflow of the
+/// squares (beyond 1e154 or below 1e-154), which costs about ten times the square root, and
+/// no length in a flight simulation comes near those magnitudes. The two agree to a unit in
+/// the last place.
+#[inline]
+pub fn planar_norm(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
+}
+
 /// `[q0, q1, q2, q3]` = `[w, x, y, z]`, the MAVLink / oracle order.
 pub fn quat_wxyz(q: &Quat) -> [f64; 4] {
     [q.w, q.i, q.j, q.k]

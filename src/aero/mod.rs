@@ -116,7 +116,7 @@ pub use config::{
     PolarLift, StallConfig,
 };
 
-use crate::frames::Vec3;
+use crate::frames::{Vec3, planar_norm};
 
 /// Control-surface deflections the aerodynamic model sees, rad (positive by the usual
 /// conventions: trailing edge down for elevator and flaps, right aileron trailing edge down
@@ -553,7 +553,7 @@ impl AeroModel {
 pub fn air_data(v_air_b: &Vec3) -> (f64, f64, f64) {
     let v = v_air_b.norm();
     let alpha = v_air_b.z.atan2(v_air_b.x);
-    let beta = v_air_b.y.atan2(v_air_b.x.hypot(v_air_b.z));
+    let beta = v_air_b.y.atan2(planar_norm(v_air_b.x, v_air_b.z));
     (alpha, beta, v)
 }
 

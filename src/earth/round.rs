@@ -16,7 +16,7 @@
 
 use super::wgs84::{GM, ned_from_ecef};
 use super::{EarthFixed, Geodetic};
-use crate::frames::Vec3;
+use crate::frames::{Vec3, planar_norm};
 
 /// WGS-84 authalic radius, m.
 pub const AUTHALIC_RADIUS_M: f64 = 6_371_007.181;
@@ -31,7 +31,7 @@ pub fn position_e(g: &Geodetic, radius_m: f64) -> Vec3 {
 
 /// Geocentric latitude, longitude and height above the sphere of a point of frame E.
 pub fn geocentric(r: &Vec3, radius_m: f64) -> Geodetic {
-    let horizontal = r.x.hypot(r.y);
+    let horizontal = planar_norm(r.x, r.y);
     Geodetic {
         lat_rad: r.z.atan2(horizontal),
         lon_rad: r.y.atan2(r.x),

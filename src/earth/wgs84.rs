@@ -4,7 +4,7 @@
 //! May use: [`crate::frames`] and the rest of [`crate::earth`]; nothing above physics.
 
 use super::Geodetic;
-use crate::frames::{Quat, Vec3};
+use crate::frames::{Quat, Vec3, planar_norm};
 use nalgebra::{Matrix3, Rotation3};
 
 /// Semi-major axis, m.
@@ -40,24 +40,39 @@ pub fn geodetic_to_ecef(g: &Geodetic) -> Vec3 {
 /// three iterations on the parametric latitude (sub-nanometre near the Earth's surface), and
 /// the height from h = p cos(lat) + z sin(lat) - a sqrt(1 - e^2 sin^2 lat), which is well
 /// conditioned at every latitude, poles included.
+///
+/// The iteration carries each angle as its sine and cosine, not as the angle: Bowring's
+/// tan(lat) = (z + e'^2 b sin^3 beta) / (p - e^2 a cos^3 beta) and tan(beta) = (1 - f)
+/// tan(lat) give the next pair by normalising the numerator and denominator, so the
+/// latitude needs one arctangent at the end instead of one in each step, and no sine or
+/// cosine is evaluated. (Normalising keeps the pole, p = 0, and the equator exact: the
+/// pairs are (1, 0) and (0, 1) there.)
 pub fn ecef_to_geodetic(r: &Vec3) -> Geodetic {
-    let p = r.x.hypot(r.y);
+    let p = planar_norm(r.x, r.y);
     let lon = r.y.atan2(r.x);
-    let mut beta = r.z.atan2((1.0 - F) * p);
-    let mut lat = 0.0;
+    // the centre of the Earth: no direction; latitude 0 as atan2(0, 0) gives it
+    let (mut sb, mut cb) = unit_pair(r.z, (1.0 - F) * p).unwrap_or((0.0, 1.0));
+    let (mut num, mut den) = (0.0, 1.0);
+    let (mut sl, mut cl) = (0.0, 1.0);
     for _ in 0..3 {
-        let (sb, cb) = beta.sin_cos();
-        lat = (r.z + EP2 * B * sb * sb * sb).atan2(p - E2 * A * cb * cb * cb);
-        let (sl, cl) = lat.sin_cos();
-        beta = ((1.0 - F) * sl).atan2(cl);
+        num = r.z + EP2 * B * sb * sb * sb;
+        den = p - E2 * A * cb * cb * cb;
+        (sl, cl) = unit_pair(num, den).unwrap_or((0.0, 1.0));
+        (sb, cb) = unit_pair((1.0 - F) * sl, cl).unwrap_or((0.0, 1.0));
     }
-    let (sl, cl) = lat.sin_cos();
     let alt = p * cl + r.z * sl - A * (1.0 - E2 * sl * sl).sqrt();
     Geodetic {
-        lat_rad: lat,
+        lat_rad: num.atan2(den),
         lon_rad: lon,
         alt_m: alt,
     }
+}
+
+/// The sine and cosine of the angle atan2(y, x); None for (0, 0).
+#[inline]
+fn unit_pair(y: f64, x: f64) -> Option<(f64, f64)> {
+    let n = planar_norm(y, x);
+    (n > 0.0).then(|| (y / n, x / n))
 }
 
 /// Rotation ECEF -> local NED at a geodetic point.

@@ -11,7 +11,7 @@ use super::friction::friction_coefficients;
 use super::kinematics::{Kinematics, clamp_abs, dot2, finite_or_zero, kinematics, wheel_axes};
 use super::{Contact, ContactInput, GroundCommands, GroundModel, GroundState, MAX_CONTACTS};
 use crate::dynamics::Wrench;
-use crate::frames::{Vec3, dcm};
+use crate::frames::{Vec3, dcm, planar_norm};
 use nalgebra::Matrix3;
 
 /// What one contact does at one instant.
@@ -188,7 +188,7 @@ fn contact_force(
     let friction = match wheel_axes(c, cmd.steer[i], c_nb) {
         None => {
             let limit = mu * n;
-            let len = trial[0].hypot(trial[1]);
+            let len = planar_norm(trial[0], trial[1]);
             if len > limit {
                 let s = limit / len;
                 [trial[0] * s, trial[1] * s]

@@ -6,7 +6,7 @@
 
 use super::kinematics::{Kinematics, clamp_abs, dot2, finite_or_zero, kinematics, wheel_axes};
 use super::{Contact, ContactInput, GroundCommands, GroundModel, MAX_CONTACTS, STICK_SPEED_MPS};
-use crate::frames::dcm;
+use crate::frames::{dcm, planar_norm};
 use nalgebra::Matrix3;
 
 /// The friction state: one anchor and one stick/slide flag per contact. Advanced once per
@@ -127,7 +127,7 @@ impl GroundState {
         let static_max = c.static_friction * n / kt;
         match wheel_axes(c, cmd.steer[i], c_nb) {
             None => {
-                let len = delta[0].hypot(delta[1]);
+                let len = planar_norm(delta[0], delta[1]);
                 if !self.sliding[i] && len > static_max {
                     self.sliding[i] = true;
                 }
@@ -136,7 +136,7 @@ impl GroundState {
                         let s = kinetic_max / len;
                         delta = [delta[0] * s, delta[1] * s];
                     }
-                    if v[0].hypot(v[1]) < STICK_SPEED_MPS {
+                    if planar_norm(v[0], v[1]) < STICK_SPEED_MPS {
                         self.sliding[i] = false;
                     }
                 }

@@ -7,7 +7,7 @@
 //! physics.
 
 use super::{Contact, ContactKind, MAX_CONTACTS};
-use crate::frames::{Quat, Vec3};
+use crate::frames::{Quat, Vec3, planar_norm};
 use nalgebra::Matrix3;
 
 /// Where the vehicle is and how it moves, as the ground sees it.
@@ -122,7 +122,7 @@ pub(super) fn wheel_axes(
     }
     let angle = finite_or_zero(steer).clamp(-1.0, 1.0) * c.max_steer_rad;
     let roll_ned = c_nb * Vec3::new(angle.cos(), angle.sin(), 0.0);
-    let len = roll_ned.x.hypot(roll_ned.y);
+    let len = planar_norm(roll_ned.x, roll_ned.y);
     if !(len > 1e-6) {
         return None;
     }
