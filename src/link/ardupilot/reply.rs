@@ -105,13 +105,19 @@ impl ReplyValues {
 ///
 /// The digits come from `zmij` (Schubfach: the shortest decimal that reads back to the
 /// same double, the nearest of them when several are as short; about a fifth of the
-/// standard formatter's time per number); only their layout is done here. The two differ
-/// on an exact tie between two shortest candidates (1658206780088562.25: `.2` or `.3`),
-/// which `zmij` breaks to even and the standard library upwards. A tie needs the double's
-/// exact decimal value to be one digit longer than the shortest output, ending in 5, so a
-/// number whose exact value is at most 19 significant digits long and is not printed in
-/// full goes to the standard formatter ([`exact_digits`]); that is rare (large magnitudes
-/// with few binary fraction digits) and keeps the text byte for byte the same.
+/// standard formatter's time per number). Its notation is the standard library's with two
+/// differences, mended here: an integer in fixed notation ends in `.0` and a positive
+/// exponent has a `+`. Its fixed range is the same, 1e-5..1e16 by the leading digit of the
+/// shortest decimal; should the two ever choose differently at an end, the number goes to
+/// the standard formatter.
+///
+/// The digits themselves differ on an exact tie between two shortest candidates
+/// (1658206780088562.25: `.2` or `.3`), which `zmij` breaks to even and the standard library
+/// upwards. A tie needs the double's exact decimal value to be one digit longer than the
+/// shortest output, ending in 5, so a number whose exact value is at most 19 significant
+/// digits long and is not printed in full goes to the standard formatter
+/// ([`exact_digits`]); that is rare (large magnitudes with few binary fraction digits) and
+/// keeps the text byte for byte the same.
 pub(super) fn push_number(out: &mut Vec<u8>, v: f64, replaced: &mut u32) {
     let v = if v.is_finite() {
         v
@@ -128,28 +134,51 @@ pub(super) fn push_number(out: &mut Vec<u8>, v: f64, replaced: &mut u32) {
         return;
     }
     let mut buf = zmij::Buffer::new();
-    let (digits, point) = Decimal::parse(buf.format_finite(m).as_bytes());
-    let digits = &digits.digits[..digits.len];
+    let text = buf.format_finite(m).as_bytes();
+    let (point, len, exp_at) = shape(text);
     let positional = (1e-5..1e16).contains(&m);
     let exact = exact_digits(m, point);
-    if exact > digits.len() as i64 && exact <= 19 {
-        // a possible tie: the standard formatter's choice; writing into a Vec cannot fail
-        let _ = if positional {
-            write!(Bytes(out), "{m}")
-        } else {
-            write!(Bytes(out), "{m:e}")
-        };
-        return;
-    }
-    if positional {
-        push_positional(out, digits, point);
-    } else {
-        out.push(digits[0]);
-        if digits.len() > 1 {
-            out.push(b'.');
-            out.extend_from_slice(&digits[1..]);
+    let tie = exact > len as i64 && exact <= 19;
+    match (positional, exp_at) {
+        (true, None) if !tie => out.extend_from_slice(text.strip_suffix(b".0").unwrap_or(text)),
+        (false, Some(e)) if !tie => {
+            out.extend_from_slice(&text[..=e]);
+            let exp = &text[e + 1..];
+            out.extend_from_slice(exp.strip_prefix(b"+").unwrap_or(exp));
         }
-        push_exponent(out, point - 1);
+        // a possible tie, or the other notation: the standard formatter's text; writing
+        // into a Vec cannot fail
+        (true, _) => {
+            let _ = write!(Bytes(out), "{m}");
+        }
+        (false, _) => {
+            let _ = write!(Bytes(out), "{m:e}");
+        }
+    }
+}
+
+/// Of `zmij`'s text of a positive number (`D.DDDe[+-]X`, `DD.DD`, `0.00DD`, `DD00.0`): the
+/// point of its value `0.DIGITS x 10^point`, the number of its significant digits (any
+/// count for an integer, whose exact value is printed in full), and where its `e` is.
+fn shape(text: &[u8]) -> (i32, usize, Option<usize>) {
+    match text.iter().position(|&c| c == b'e') {
+        Some(e) => {
+            let has_dot = text[..e].contains(&b'.');
+            (
+                parse_exponent(&text[e + 1..]) + 1,
+                e - usize::from(has_dot),
+                Some(e),
+            )
+        }
+        None => {
+            let dot = text.iter().position(|&c| c == b'.').unwrap_or(text.len());
+            if text[0] == b'0' {
+                let zeros = text[dot + 1..].iter().take_while(|&&c| c == b'0').count();
+                (-(zeros as i32), text.len() - dot - 1 - zeros, None)
+            } else {
+                (dot as i32, text.len() - 1, None)
+            }
+        }
     }
 }
 
@@ -183,56 +212,6 @@ impl Write for Bytes<'_> {
     }
 }
 
-/// A number's significant digits (no leading or trailing zeros, at least one), at most 17
-/// for a double; the value is `0.DIGITS x 10^point`.
-struct Decimal {
-    digits: [u8; 24],
-    len: usize,
-}
-
-impl Decimal {
-    /// The digits and the point of a positive number as `zmij` writes it
-    /// (`DIGITS[.DIGITS][e[+-]EXP]`).
-    fn parse(text: &[u8]) -> (Decimal, i32) {
-        let mut d = Decimal {
-            digits: [b'0'; 24],
-            len: 0,
-        };
-        let mut point = 0i32;
-        let mut seen_point = false;
-        let mut rest = text;
-        while let [c, tail @ ..] = rest {
-            match *c {
-                b'.' => seen_point = true,
-                b'0'..=b'9' => {
-                    if d.len == 0 && *c == b'0' {
-                        // a leading zero: before the point it says nothing, after it moves
-                        // the point left
-                        if seen_point {
-                            point -= 1;
-                        }
-                    } else if d.len < d.digits.len() {
-                        d.digits[d.len] = *c;
-                        d.len += 1;
-                        if !seen_point {
-                            point += 1;
-                        }
-                    }
-                }
-                _ => break,
-            }
-            rest = tail;
-        }
-        if let [b'e' | b'E', exp @ ..] = rest {
-            point += parse_exponent(exp);
-        }
-        while d.len > 1 && d.digits[d.len - 1] == b'0' {
-            d.len -= 1;
-        }
-        (d, point)
-    }
-}
-
 fn parse_exponent(text: &[u8]) -> i32 {
     let (negative, digits) = match text {
         [b'-', rest @ ..] => (true, rest),
@@ -244,45 +223,6 @@ fn parse_exponent(text: &[u8]) -> i32 {
         .take_while(|c| c.is_ascii_digit())
         .fold(0i32, |e, c| e * 10 + i32::from(c - b'0'));
     if negative { -e } else { e }
-}
-
-/// `0.DIGITS x 10^point` without an exponent: `0.000DIGITS`, `DIG.ITS` or `DIGITS000`.
-fn push_positional(out: &mut Vec<u8>, digits: &[u8], point: i32) {
-    if point <= 0 {
-        out.extend_from_slice(b"0.");
-        out.extend(std::iter::repeat_n(b'0', point.unsigned_abs() as usize));
-        out.extend_from_slice(digits);
-    } else {
-        let p = point as usize;
-        if p >= digits.len() {
-            out.extend_from_slice(digits);
-            out.extend(std::iter::repeat_n(b'0', p - digits.len()));
-        } else {
-            out.extend_from_slice(&digits[..p]);
-            out.push(b'.');
-            out.extend_from_slice(&digits[p..]);
-        }
-    }
-}
-
-/// `eEXP`, `e-EXP` (Rust's `{:e}`: no plus sign, no padding).
-fn push_exponent(out: &mut Vec<u8>, exp: i32) {
-    out.push(b'e');
-    if exp < 0 {
-        out.push(b'-');
-    }
-    let mut e = exp.unsigned_abs();
-    let mut text = [0u8; 10];
-    let mut i = text.len();
-    loop {
-        i -= 1;
-        text[i] = b'0' + (e % 10) as u8;
-        e /= 10;
-        if e == 0 {
-            break;
-        }
-    }
-    out.extend_from_slice(&text[i..]);
 }
 
 fn push_array(out: &mut Vec<u8>, values: &[f64], replaced: &mut u32) {
