@@ -521,7 +521,10 @@ fn quadx_ccw_motors_yaw_it_right() {
 fn plane_takes_off_from_the_runway_at_full_throttle() {
     let scenario = common::scenario("airframe_plane_takeoff.toml");
     let mut world = scenario.world();
-    assert!(world.aux().ground.weight_on_wheels, "starts on its wheels");
+    assert!(
+        world.ground_contact().weight_on_wheels,
+        "starts on its wheels"
+    );
     let north0 = world.aux().ned_from_home_m.x;
     let mut airborne_since: Option<(f64, f64, f64)> = None;
     let mut liftoff = None;
@@ -530,7 +533,7 @@ fn plane_takes_off_from_the_runway_at_full_throttle() {
         world.step(&cmd, scenario.config.armed);
         assert!(world.stop().is_none(), "{:?}", world.stop());
         let aux = world.aux();
-        if aux.ground.weight_on_wheels {
+        if world.ground_contact().weight_on_wheels {
             airborne_since = None;
         } else if airborne_since.is_none() {
             airborne_since = Some((
@@ -584,7 +587,7 @@ fn positive_rudder_steers_right_on_the_ground() {
         let aux = world.aux();
         eprintln!("{name}: turned {:.1} deg", turned.to_degrees());
         assert!(
-            world.stop().is_none() && aux.ground.weight_on_wheels,
+            world.stop().is_none() && world.ground_contact().weight_on_wheels,
             "{name}: taxiing"
         );
         assert!(

@@ -60,14 +60,14 @@ fn bizjet_dropped_on_its_gear_settles_with_the_wheel_loads_carrying_its_weight()
     assert!(speed < 1e-3, "residual speed {speed:e} m/s");
     assert!(rate < 1e-4, "residual rate {rate:e} rad/s");
     let weight = world.vehicle().mass.mass_kg * a.gravity_mps2;
-    let load = a.ground.total_normal_force_n;
+    let load = world.ground_contact().total_normal_force_n;
     assert!(
         (load / weight - 1.0).abs() < 1e-3,
         "wheel loads {load:.1} N against a weight of {weight:.1} N"
     );
     let g = world.vehicle().ground.as_ref().unwrap();
     let nose = g.contacts.iter().position(|c| c.name == "nose").unwrap();
-    let share = a.ground.contacts[nose].normal_force_n / load;
+    let share = world.ground_contact().contacts[nose].normal_force_n / load;
     assert!((share - 0.10).abs() < 0.01, "nose share {share:.4}");
     eprintln!(
         "bizjet at rest: loads {load:.1} N / weight {weight:.1} N = {:.6}, nose {:.2} %, CG {:.4} m up, speed {speed:.2e} m/s",
@@ -102,7 +102,7 @@ fn aerosonde_catapult_launch_reaches_flying_speed_and_climbs_away() {
             exit_speed = Some((w.time_s(), w.aux().aero.tas_mps));
         }
         if exit_speed.is_some_and(|(t, _)| w.time_s() > t + 2.0) {
-            touched_after_exit |= w.aux().ground.weight_on_wheels;
+            touched_after_exit |= w.ground_contact().weight_on_wheels;
             lowest_after_exit = lowest_after_exit.min(-w.aux().ned_from_home_m.z);
         }
     });

@@ -343,7 +343,7 @@ fn a_one_metre_per_second_touchdown_is_not_a_crash() {
     }
     assert!(w.stop().is_none(), "{:?}", w.stop());
     assert!(
-        w.aux().ground.weight_on_wheels,
+        w.ground_contact().weight_on_wheels,
         "it came to rest on its skids"
     );
 }

@@ -99,7 +99,6 @@ pub struct Auxiliary {
     pub wind_ned_mps: Vec3,
     pub aero: AeroOutput,
     pub gravity_mps2: f64,
-    pub ground: GroundOutput,
 }
 
 /// Why the vehicle stopped flying.
@@ -316,6 +315,13 @@ impl World {
     /// Derived quantities at the current state (evaluated when first read after a step).
     pub fn aux(&self) -> &Auxiliary {
         self.aux.get_or_init(|| self.auxiliary())
+    }
+
+    /// The ground contact at the current state: every contact's compression, loads and
+    /// friction and the ground's wrench ([`crate::ground::forces`] there; all zero out of
+    /// the gear's reach).
+    pub fn ground_contact(&self) -> &GroundOutput {
+        &self.ground_out
     }
 
     /// The sensors' readings at the current step (with the sensors off, those of the last

@@ -152,7 +152,6 @@ impl World {
                 None => air_data_only(&ev.air_velocity_b, &ev.air),
             },
             gravity_mps2: ev.gravity_e.norm(),
-            ground: self.ground_out,
         }
     }
 
