@@ -13,7 +13,7 @@
 //! ```
 //!
 //! The CRC is CRC-16/MCRF4XX over everything after the start byte, then the message's
-//! CRC_EXTRA byte ([`mavlink::calculate_crc`]; here by a 256-entry table, [`crc16`]).
+//! CRC_EXTRA byte ([`mavlink::calculate_crc`]; here by sliced tables, [`crc16`]).
 //!
 //! [`parse`] is the single decoding boundary: a pure function of a byte slice that never
 //! panics (the fuzz target `fuzz/fuzz_targets/decode.rs` drives it). It looks at the start
@@ -72,18 +72,33 @@ pub const MAX_FRAME_LEN: usize = 1 + V2_HEADER + 255 + 2 + SIGNATURE;
 
 /// CRC-16/MCRF4XX (MAVLink's X.25 checksum: the reflected polynomial 0x1021, i.e. 0x8408,
 /// initial value 0xFFFF, no final XOR; mavlink.io "Serialization", checksum) of `data` then
-/// `extra` (the message's CRC_EXTRA): what [`mavlink::calculate_crc`] gives, one table
-/// lookup per byte (`crc = (crc >> 8) ^ T[(crc ^ b) & 0xFF]`, T the CRC of each byte
-/// value) where the crate goes through a generic CRC engine.
+/// `extra` (the message's CRC_EXTRA): what [`mavlink::calculate_crc`] gives.
+///
+/// Four bytes per step by table slicing (Kounavis & Berry 2005, "A systematic approach to
+/// building high performance software-based CRC generators", as zlib's crc32 does it): the
+/// one-byte step is `crc = (crc >> 8) ^ T0[(crc ^ b) & 0xFF]`, and `Tk` is `T0` followed by
+/// k zero bytes, so that after the first two bytes are folded into the 16-bit register its
+/// low byte passes four steps (`T3`), its high byte three (`T2`), and the other two bytes
+/// two and one (`T1`, `T0`). The rest, and `extra`, one byte at a time. The one-byte chain
+/// is a dependency per byte; this is one per four.
 pub fn crc16(data: &[u8], extra: u8) -> u16 {
-    let step = |crc: u16, b: u8| (crc >> 8) ^ CRC16_TABLE[((crc ^ b as u16) & 0xFF) as usize];
-    step(data.iter().fold(0xFFFF, |crc, &b| step(crc, b)), extra)
+    let [t0, t1, t2, t3] = &CRC16_TABLES;
+    let step = |crc: u16, b: u8| (crc >> 8) ^ t0[((crc ^ b as u16) & 0xFF) as usize];
+    let mut chunks = data.chunks_exact(4);
+    let mut crc = 0xFFFFu16;
+    for c in &mut chunks {
+        let x = crc ^ u16::from_le_bytes([c[0], c[1]]);
+        crc =
+            t3[(x & 0xFF) as usize] ^ t2[(x >> 8) as usize] ^ t1[c[2] as usize] ^ t0[c[3] as usize];
+    }
+    let crc = chunks.remainder().iter().fold(crc, |crc, &b| step(crc, b));
+    step(crc, extra)
 }
 
-/// The CRC-16/MCRF4XX of each byte value from a zero register: bit by bit, the reflected
-/// polynomial 0x8408.
-const CRC16_TABLE: [u16; 256] = {
-    let mut t = [0u16; 256];
+/// `CRC16_TABLES[0]`: the CRC-16/MCRF4XX of each byte value from a zero register, bit by
+/// bit with the reflected polynomial 0x8408; `[k]`: `[k - 1]` advanced by one zero byte.
+const CRC16_TABLES: [[u16; 256]; 4] = {
+    let mut t = [[0u16; 256]; 4];
     let mut i = 0;
     while i < 256 {
         let mut c = i as u16;
@@ -96,8 +111,18 @@ const CRC16_TABLE: [u16; 256] = {
             };
             bit += 1;
         }
-        t[i] = c;
+        t[0][i] = c;
         i += 1;
+    }
+    let mut k = 1;
+    while k < 4 {
+        let mut i = 0;
+        while i < 256 {
+            let prev = t[k - 1][i];
+            t[k][i] = (prev >> 8) ^ t[0][(prev & 0xFF) as usize];
+            i += 1;
+        }
+        k += 1;
     }
     t
 };
