@@ -265,7 +265,7 @@ fn thread_cpu_ns(name: &str) -> Option<u64> {
 }
 
 /// The Linux thread id of the thread of this process named `name`.
-fn thread_id(name: &str) -> Option<libc::pid_t> {
+fn thread_id(name: &str) -> Option<i32> {
     for entry in std::fs::read_dir("/proc/self/task").ok()? {
         let path = entry.ok()?.path();
         if std::fs::read_to_string(path.join("comm")).ok()?.trim() == name {
@@ -306,7 +306,7 @@ impl Placement {
 
     /// Pin the calling thread (the autopilot) for this placement, or unpin it.
     fn pin_autopilot(self) {
-        set_affinity(0, self.cpus().map(|c| c.0));
+        pin::set_affinity(0, self.cpus().map(|c| c.0));
     }
 
     /// Pin the thread named `name` as this placement's serving thread. A new thread takes
@@ -321,28 +321,42 @@ impl Placement {
                     })
                 })
                 .unwrap_or_else(|| panic!("no thread named {name}"));
-            set_affinity(tid, Some(cpus.1));
+            pin::set_affinity(tid, Some(cpus.1));
         }
     }
 }
 
-/// Bind thread `tid` (0: the calling thread) to `cpu`, or to every CPU for None.
-fn set_affinity(tid: libc::pid_t, cpu: Option<usize>) {
-    // SAFETY: cpu_set_t is plain data, zeroed is the empty set; the macros and the call only
-    // read and write the set passed by reference.
-    unsafe {
-        let mut set: libc::cpu_set_t = std::mem::zeroed();
-        match cpu {
-            Some(c) => libc::CPU_SET(c, &mut set),
-            None => (0..libc::CPU_SETSIZE as usize).for_each(|c| libc::CPU_SET(c, &mut set)),
+/// Binding a thread to a CPU: Linux's `sched_setaffinity`. Elsewhere the pinned placements
+/// are skipped.
+#[cfg(target_os = "linux")]
+mod pin {
+    pub const AVAILABLE: bool = true;
+
+    /// Bind thread `tid` (0: the calling thread) to `cpu`, or to every CPU for None.
+    pub fn set_affinity(tid: i32, cpu: Option<usize>) {
+        // SAFETY: cpu_set_t is plain data, zeroed is the empty set; the macros and the call
+        // only read and write the set passed by reference.
+        unsafe {
+            let mut set: libc::cpu_set_t = std::mem::zeroed();
+            match cpu {
+                Some(c) => libc::CPU_SET(c, &mut set),
+                None => (0..libc::CPU_SETSIZE as usize).for_each(|c| libc::CPU_SET(c, &mut set)),
+            }
+            let rc = libc::sched_setaffinity(tid, std::mem::size_of::<libc::cpu_set_t>(), &set);
+            assert!(
+                rc == 0 || cpu.is_none(),
+                "pinning thread {tid} to CPU {cpu:?}: {}",
+                std::io::Error::last_os_error()
+            );
         }
-        let rc = libc::sched_setaffinity(tid, std::mem::size_of::<libc::cpu_set_t>(), &set);
-        assert!(
-            rc == 0 || cpu.is_none(),
-            "pinning thread {tid} to CPU {cpu:?}: {}",
-            std::io::Error::last_os_error()
-        );
     }
+}
+
+#[cfg(not(target_os = "linux"))]
+mod pin {
+    pub const AVAILABLE: bool = false;
+
+    pub fn set_affinity(_tid: i32, _cpu: Option<usize>) {}
 }
 
 /// One side of a round: the cycle, and the name of the thread that serves it.
@@ -628,6 +642,10 @@ fn main() {
     ];
     let mut instance = 0;
     for placement in placements {
+        if placement != Placement::Scheduler && !pin::AVAILABLE {
+            println!("{}: skipped, no thread pinning here", placement.name());
+            continue;
+        }
         if placement == Placement::TwoCores && cpus < 2 {
             println!("{}: skipped, one CPU", placement.name());
             continue;
