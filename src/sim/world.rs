@@ -318,8 +318,8 @@ impl World {
     }
 
     /// The ground contact at the current state: every contact's compression, loads and
-    /// friction and the ground's wrench ([`crate::ground::forces`] there; all zero out of
-    /// the gear's reach).
+    /// friction and the ground's wrench ([`crate::ground::forces`] there; out of the gear's
+    /// reach only the height above the ground, the rest zero).
     pub fn ground_contact(&self) -> &GroundOutput {
         &self.ground_out
     }
