@@ -1,13 +1,14 @@
 //! Cost of one physics step: RK4 on a trimmed fixed-wing derivative model (the shipped
 //! Cessna 172) with the US-1976 atmosphere, steady wind and Dryden turbulence, sensors
-//! included; and a hovering quadrotor (four rotors, sensors).
+//! included; and a hovering quadrotor (four rotors): RK4 with sensors, as the PX4 link runs
+//! it, and AB2 without them, as `sixdof fly` of an `integrator = "ab2"` scenario runs it.
 //!
 //! Run: `cargo bench --bench step`. JSBSim's c172p costs about 7 us per step on this
 //! machine (tests/data/oracles/README.md, speed anchor).
 
 mod common;
 
-use common::trimmed_world;
+use common::{trimmed_world, trimmed_world_with};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
@@ -26,6 +27,17 @@ fn bench_step(c: &mut Criterion) {
     // the ground, so it is put back at the trim whenever it stops (once per ~13,000 steps).
     let (mut world, channels) = trimmed_world("quadx", None, "");
     c.bench_function("rk4 step, quadx 4 rotors + sensors", |b| {
+        b.iter(|| {
+            world.step(black_box(&channels), true);
+            if world.stop().is_some() {
+                world.reset();
+                world.settle_effectors(&channels, true);
+            }
+        })
+    });
+    let (mut world, channels) = trimmed_world_with("quadx", None, "integrator = \"ab2\"", "");
+    world.set_sensors_enabled(false);
+    c.bench_function("ab2 step, quadx 4 rotors, sensors off", |b| {
         b.iter(|| {
             world.step(black_box(&channels), true);
             if world.stop().is_some() {

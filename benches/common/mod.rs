@@ -8,8 +8,19 @@ use std::path::Path;
 /// hover), in the `[environment.wind]`-style TOML `wind`; with its effectors settled.
 /// Returns the world and the trimmed commands.
 pub fn trimmed_world(airframe: &str, airspeed: Option<f64>, wind: &str) -> (World, [f64; 16]) {
+    trimmed_world_with(airframe, airspeed, "", wind)
+}
+
+/// As [`trimmed_world`], with the scenario's top-level keys `top` (e.g.
+/// `integrator = "ab2"`).
+pub fn trimmed_world_with(
+    airframe: &str,
+    airspeed: Option<f64>,
+    top: &str,
+    wind: &str,
+) -> (World, [f64; 16]) {
     let text = format!(
-        "airframe = \"{airframe}\"\nduration_s = 1.0\n[initial]\nlat_deg = 47.397742\nlon_deg = 8.545594\nalt_m = 1500.0\nhome_alt_m = 488.0\n[environment]\nseed = 7\n{wind}"
+        "airframe = \"{airframe}\"\nduration_s = 1.0\n{top}\n[initial]\nlat_deg = 47.397742\nlon_deg = 8.545594\nalt_m = 1500.0\nhome_alt_m = 488.0\n[environment]\nseed = 7\n{wind}"
     );
     let s = Scenario::from_toml("<bench>", &text, Path::new(".")).expect("bench scenario");
     let mut world = s.world();
