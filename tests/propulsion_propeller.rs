@@ -10,7 +10,7 @@ use common::propulsion_fixtures::{RHO0, at_speed, still_air};
 use common::propulsor as one;
 use sixdof::atmosphere::us1976;
 use sixdof::frames::Vec3;
-use sixdof::propulsion::{PropulsionInput, Propulsor};
+use sixdof::propulsion::{PropulsionInput, Propulsor, PropulsorState};
 use std::f64::consts::PI;
 
 fn prop(spin: &str) -> Propulsor {
@@ -124,6 +124,11 @@ fn propeller_at_zero_speed_gives_zero_and_finite() {
 /// The same propeller as [`prop`], driven by a constant 250 W at command 1 (power mode),
 /// rotor inertia 1.3e-4 kg m^2, with `extra` keys.
 fn power_prop(extra: &str) -> Propulsor {
+    power_prop_with_inertia(I_TEST, extra)
+}
+
+/// [`power_prop`] with the rotor inertia `inertia` kg m^2.
+fn power_prop_with_inertia(inertia: f64, extra: &str) -> Propulsor {
     one(&format!(
         r#"
         [[propulsors]]
@@ -137,7 +142,7 @@ fn power_prop(extra: &str) -> Propulsor {
         ct = {{ j = [0.0, 0.2, 0.4, 0.6, 0.8], value = [0.110, 0.102, 0.088, 0.064, 0.030] }}
         cp = {{ j = [0.0, 0.2, 0.4, 0.6, 0.8], value = [0.052, 0.051, 0.047, 0.039, 0.024] }}
         max_power_w = 250.0
-        rotor_inertia_kgm2 = 1.3e-4
+        rotor_inertia_kgm2 = {inertia:e}
         {extra}
         "#
     ))
@@ -253,45 +258,69 @@ fn power_mode_thrust_falls_less_with_airspeed_than_at_constant_speed() {
     assert!(t_v < 0.0 && slope_power < 0.0 && slope_power > (2.0 / 3.0) * t_v);
 }
 
-/// After a small step of the command (0.5 -> 0.51) the speed approaches its new
-/// equilibrium with the shaft's time constant tau = I_r / (-dF/dw) (the linearised shaft
-/// equation I_r dw/dt = F(w)), dF/dw = F_n / (2 pi) in closed form at the new equilibrium
-/// ([`shaft_partials`], P = 0.51 * 250 W): at 20 m/s, tau = 0.206 s. Stepped with
-/// `advance_at` at the world's 1/250 s, it covers 1 - 1/e of the way in tau to 1 %
+/// The shaft's response to a small step of the command (0.5 -> 0.51) at 20 m/s in
+/// sea-level air, stepped with `advance_at` at `dt`: the time it covers 1 - 1/e of the way
+/// to its new equilibrium (interpolated within the step), the time constant
+/// tau = I_r / (-dF/dw) of the linearised shaft equation I_r dw/dt = F(w) at the new
+/// equilibrium (dF/dw = F_n / (2 pi) in closed form, [`shaft_partials`],
+/// P = 0.51 * 250 W), and the state then.
+fn spin_up_after_command_step(
+    p: &Propulsor,
+    inertia: f64,
+    dt: f64,
+) -> (f64, f64, PropulsorState, f64) {
+    let input = axial(20.0);
+    let mut s = p.steady_state_at(0.5, true, &input);
+    let w0 = s.value;
+    let w1 = p.steady_state_at(0.51, true, &input).value;
+    let (_, _, f_n, _) = shaft_partials(w1 / (2.0 * PI), 20.0, 0.51 * P_TEST);
+    let tau = inertia / (-f_n / (2.0 * PI));
+    let goal = w0 + (1.0 - (-1.0f64).exp()) * (w1 - w0);
+    let mut t = 0.0;
+    for _ in 0..100_000 {
+        let before = s.value;
+        p.advance_at(&mut s, 0.51, true, dt, &input);
+        t += dt;
+        if s.value >= goal {
+            let t63 = t - dt * (s.value - goal) / (s.value - before);
+            return (t63, tau, s, w1);
+        }
+    }
+    panic!("the shaft never reaches 63 % of its step");
+}
+
+/// The spin-up follows the shaft's time constant, tau = I_r / (-dF/dw) = 0.206 s at
+/// 20 m/s: stepped at the world's 1/250 s, it covers 1 - 1/e of the way in tau to 1 %
 /// (backward Euler's error h / (2 tau) with 1 ms substeps, 0.25 %, and the 0.5 % change
 /// of speed along the response, which shifts the linearisation; measured 0.3 %). Then it
 /// settles on the new equilibrium (to 1e-9 after 40 tau) without overshooting it.
 #[test]
 fn power_mode_spin_up_time_constant_is_inertia_over_torque_slope() {
     let p = power_prop("");
-    let input = axial(20.0);
-    let mut s = p.steady_state_at(0.5, true, &input);
-    let w0 = s.value;
-    let w1 = p.steady_state_at(0.51, true, &input).value;
-    let (_, _, f_n, _) = shaft_partials(w1 / (2.0 * PI), 20.0, 0.51 * P_TEST);
-    let tau = I_TEST / (-f_n / (2.0 * PI));
     let dt = 1.0 / 250.0;
-    let goal = w0 + (1.0 - (-1.0f64).exp()) * (w1 - w0);
-    let mut t = 0.0;
-    let mut crossed = None;
-    for _ in 0..1000 {
-        let before = s.value;
-        p.advance_at(&mut s, 0.51, true, dt, &input);
-        t += dt;
-        if s.value >= goal {
-            crossed = Some(t - dt * (s.value - goal) / (s.value - before));
-            break;
-        }
-    }
-    let t63 = crossed.expect("reaches 63 %");
+    let (t63, tau, mut s, w1) = spin_up_after_command_step(&p, I_TEST, dt);
     eprintln!("spin-up: 63 % after {t63:.4} s, tau = I / (dQ/dw) = {tau:.4} s");
     assert!((t63 / tau - 1.0).abs() < 0.01, "{t63} vs {tau}");
     // and it settles on the equilibrium, without overshoot
     for _ in 0..2000 {
-        p.advance_at(&mut s, 0.51, true, dt, &input);
+        p.advance_at(&mut s, 0.51, true, dt, &axial(20.0));
         assert!(s.value <= w1 * (1.0 + 1e-12));
     }
     assert!((s.value / w1 - 1.0).abs() < 1e-9, "{} vs {w1}", s.value);
+}
+
+/// The substeps are sized by the shaft's time constant, not by the step: a shaft ten times
+/// heavier (tau = 2.06 s) stepped at 0.1 s gets substeps of at most 2 * 0.3 % * tau
+/// = 12 ms, so its time constant is still right to 1 % (backward Euler's h / (2 tau)
+/// = 0.27 % and the linearisation's 0.5 %), where one 0.1 s substep per step would make it
+/// 2.4 % slow.
+#[test]
+fn power_mode_substeps_follow_the_shaft_time_constant() {
+    let inertia = 10.0 * I_TEST;
+    let p = power_prop_with_inertia(inertia, "");
+    let (t63, tau, _, _) = spin_up_after_command_step(&p, inertia, 0.1);
+    eprintln!("heavy shaft at 0.1 s steps: 63 % after {t63:.4} s, tau {tau:.4} s");
+    assert!((t63 / tau - 1.0).abs() < 0.01, "{t63} vs {tau}");
 }
 
 /// Armed at command 0 the engine gives its idle power (here idle_power_fraction 0.1:

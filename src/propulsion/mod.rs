@@ -388,7 +388,7 @@ impl Propulsor {
 
     /// As [`Propulsor::advance`], in the flight condition `input` (held over the step). A
     /// power-mode propeller integrates its shaft equation `I_r dw/dt = Q_e - Q_p` by
-    /// backward Euler in substeps of at most 1 ms (module documentation), starting from
+    /// backward Euler in substeps sized by its time constant (`shaft`), starting from
     /// the equilibrium at `input` if the state was quasi-static; every other kind ignores
     /// `input` and does what [`Propulsor::advance`] does. A non-finite inflow or density
     /// leaves a power-mode state unchanged.

@@ -16,7 +16,7 @@
 //! propeller absorbs power and the speed is bounded).
 //!
 //! * **Integration** ([`super::Propulsor::advance_at`], once per step, the flight condition
-//!   held over it): backward (implicit) Euler in substeps of at most 1 ms,
+//!   held over it): backward (implicit) Euler in equal substeps,
 //!   `w1 = w0 + h (Q_e(w1) - Q_p(w1)) / I_r`, each solved for `w1 >= 0` by Newton's method
 //!   from `w0` with the torques' analytic slopes (the tables are piecewise linear), to
 //!   1e-13 relative; where Newton is not safe (a non-positive slope, an iterate beyond 0 or
@@ -24,7 +24,10 @@
 //!   outwards and the Illinois secant. It is L-stable, so it neither oscillates nor
 //!   overshoots the equilibrium whatever the ratio of the step to the shaft's time constant
 //!   `tau = I_r / (dQ_p/dw - dQ_e/dw)` (0.17 s for the Ultra Stick's 1.3e-4 kg m^2 at its
-//!   cruise, 0.75 s for the Cessna's); its error in `tau` is `h / (2 tau)`, 0.3 % at 1 ms.
+//!   cruise, 0.75 s for the Cessna's); its error in `tau` is `h / (2 tau)`. The substeps
+//!   are as long as keeps that error at 0.3 % with `tau` from the slopes at the step's
+//!   start, but no shorter than 1 ms (1 ms is 0.3 % at the Ultra Stick's 0.17 s; the
+//!   Cessna's 0.75 s allows 4.5 ms, one substep of a 1/250 s step).
 //! * **Equilibrium** ([`super::Propulsor::steady_state_at`]): the lowest speed at which the
 //!   torques balance, `Q_e = Q_p` (the one a propeller spinning up from rest reaches):
 //!   scanned upward from 1e-3 rad/s by doubling, then bisected to 1e-13 relative. With no
@@ -53,8 +56,14 @@ const SHAFT_SOLVE_TOLERANCE: f64 = 1e-13;
 /// Newton iterations of one shaft-speed substep before it falls back to bracketing.
 const NEWTON_MAX_ITERATIONS: usize = 12;
 
-/// Longest substep of the implicit shaft-speed update, s.
-const MAX_SHAFT_SUBSTEP_S: f64 = 1e-3;
+/// Error in the shaft's time constant, `h / (2 tau)`, that sets the substep of the implicit
+/// shaft-speed update: 0.3 %, the error of a 1 ms substep at the Ultra Stick's cruise
+/// `tau` of 0.17 s.
+const SHAFT_TAU_ERROR: f64 = 3e-3;
+
+/// The substep is never shorter than this, s (a faster shaft is integrated with a larger
+/// error in `tau`, still stable).
+const MIN_SHAFT_SUBSTEP_S: f64 = 1e-3;
 
 /// At most this many substeps per step (a step longer than 1 s uses longer substeps, still
 /// stable: backward Euler is L-stable).
@@ -68,8 +77,8 @@ const EQUILIBRIUM_SCAN_DOUBLINGS: usize = 50;
 impl Propeller {
     /// The speed after `dt_s` seconds (finite, > 0) of the shaft equation from `w0` with
     /// the command `target` (`u`) held, at the axial inflow `v` and the density `rho`
-    /// (finite, not negative): backward Euler in substeps of at most 1 ms (module
-    /// documentation). A substep that overflows (an absurd step, dt ~ 1e300) ends it at the
+    /// (finite, not negative): backward Euler in substeps sized by the shaft's time
+    /// constant (module documentation). A substep that overflows (an absurd step, dt ~ 1e300) ends it at the
     /// last finite speed.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn integrate(
@@ -83,12 +92,13 @@ impl Propeller {
         rho: f64,
     ) -> f64 {
         let mut w = w0;
-        let substeps = (dt_s / MAX_SHAFT_SUBSTEP_S)
+        let fraction = engine.power_fraction(target, armed);
+        let at_w0 = self.net_torque_slope(engine, fraction, w0, v, rho);
+        let substeps = (dt_s / self.longest_substep(at_w0.1))
             .ceil()
             .clamp(1.0, MAX_SHAFT_SUBSTEPS);
         let h = dt_s / substeps;
-        let fraction = engine.power_fraction(target, armed);
-        let mut at_w = None;
+        let mut at_w = Some(at_w0);
         for _ in 0..substeps as usize {
             let at = at_w.unwrap_or_else(|| self.net_torque_slope(engine, fraction, w, v, rho));
             let (next, at_next) =
@@ -100,6 +110,20 @@ impl Propeller {
             at_w = at_next;
         }
         w
+    }
+
+    /// The longest backward-Euler substep, s, at the net torque slope `slope`
+    /// (`dQ_e/dw - dQ_p/dw`, N m s/rad) at the step's start: the one whose error in the
+    /// shaft's time constant, `h / (2 tau)` with `tau = I_r / -slope`, is
+    /// [`SHAFT_TAU_ERROR`], but never shorter than 1 ms (where the slope is not negative,
+    /// so `tau` is undefined, or the shaft is faster than 0.17 s, 1 ms itself).
+    fn longest_substep(&self, slope: f64) -> f64 {
+        let accurate = 2.0 * SHAFT_TAU_ERROR * self.inertia / -slope;
+        if slope < 0.0 && accurate > MIN_SHAFT_SUBSTEP_S {
+            accurate
+        } else {
+            MIN_SHAFT_SUBSTEP_S
+        }
     }
 
     /// Net shaft torque `Q_e - Q_p`, N m.
