@@ -10,6 +10,8 @@ mod common;
 
 use common::{trimmed_world, trimmed_world_with};
 use criterion::{Criterion, criterion_group, criterion_main};
+use sixdof::channels::ChannelCommands;
+use sixdof::sim::World;
 use std::hint::black_box;
 
 fn bench_step(c: &mut Criterion) {
@@ -23,26 +25,23 @@ fn bench_step(c: &mut Criterion) {
             })
         },
     );
-    // Open loop the hover is only neutrally stable: after ~50 s the quad has drifted into
-    // the ground, so it is put back at the trim whenever it stops (once per ~13,000 steps).
-    let (mut world, channels) = trimmed_world("quadx", None, "");
-    c.bench_function("rk4 step, quadx 4 rotors + sensors", |b| {
-        b.iter(|| {
-            world.step(black_box(&channels), true);
-            if world.stop().is_some() {
-                world.reset();
-                world.settle_effectors(&channels, true);
-            }
-        })
-    });
+    let (world, channels) = trimmed_world("quadx", None, "");
+    bench_hover(c, "rk4 step, quadx 4 rotors + sensors", world, &channels);
     let (mut world, channels) = trimmed_world_with("quadx", None, "integrator = \"ab2\"", "");
     world.set_sensors_enabled(false);
-    c.bench_function("ab2 step, quadx 4 rotors, sensors off", |b| {
+    bench_hover(c, "ab2 step, quadx 4 rotors, sensors off", world, &channels);
+}
+
+/// A hovering quad's step. Open loop the hover is only neutrally stable: after ~50 s the
+/// quad has drifted into the ground, so it is put back at the trim whenever it stops (once
+/// per ~13,000 steps).
+fn bench_hover(c: &mut Criterion, name: &str, mut world: World, channels: &ChannelCommands) {
+    c.bench_function(name, |b| {
         b.iter(|| {
-            world.step(black_box(&channels), true);
+            world.step(black_box(channels), true);
             if world.stop().is_some() {
                 world.reset();
-                world.settle_effectors(&channels, true);
+                world.settle_effectors(channels, true);
             }
         })
     });
