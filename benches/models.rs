@@ -91,10 +91,14 @@ fn bench_models(c: &mut Criterion) {
         density_kgpm3: aux.air.density_kgpm3,
         speed_of_sound_mps: aux.air.speed_of_sound_mps,
         deflections: world.actuators().deflections(),
+        altitude_m: alt,
+        channels: &[],
+        surface_rad: world.actuators().surface_deflections_rad(),
     };
     c.bench_function("model: aero (cessna172)", |b| {
         b.iter(|| aero::forces(model, black_box(&aero_input)))
     });
+    bench_plane_aero(c);
 
     let prop = &vehicle.propulsors[0];
     let prop_input = PropulsionInput {
@@ -208,6 +212,44 @@ fn bench_models(c: &mut Criterion) {
             w
         })
     });
+}
+
+/// The plane's aerodynamics at its trimmed cruise, in the derivative form and written as
+/// functions (tests/data/airframes/plane_functions_aero.toml), each with its registers as
+/// the world keeps them.
+fn bench_plane_aero(c: &mut Criterion) {
+    let text = common::plane_functions::plane_functions_text();
+    for (name, world) in [
+        (
+            "derivatives",
+            common::trimmed_world("plane", Some(17.0), "").0,
+        ),
+        (
+            "functions",
+            common::trimmed_world_of("plane_functions", &text, Some(17.0)).0,
+        ),
+    ] {
+        let aux = world.evaluate_auxiliary();
+        let model = world.vehicle().aero.as_ref().expect("the plane has aero");
+        let input = AeroInput {
+            v_air_b: aux.air_velocity_b,
+            omega_b: aux.omega_earth_b,
+            alpha_dot_rps: 0.0,
+            density_kgpm3: aux.air.density_kgpm3,
+            speed_of_sound_mps: aux.air.speed_of_sound_mps,
+            deflections: world.actuators().deflections(),
+            altitude_m: aux.geodetic.alt_m,
+            channels: &[],
+            surface_rad: world.actuators().surface_deflections_rad(),
+        };
+        let mut registers = model.registers();
+        c.bench_function(&format!("model: aero (plane, {name})"), |b| {
+            b.iter(|| {
+                let air = aero::air_data(&input.v_air_b);
+                aero::forces_in(model, black_box(&input), air, &mut registers)
+            })
+        });
+    }
 }
 
 criterion_group!(benches, bench_models);

@@ -1,14 +1,19 @@
 //! Cost of one physics step: RK4 on a trimmed fixed-wing derivative model (the shipped
 //! Cessna 172) with the US-1976 atmosphere, steady wind and Dryden turbulence, sensors
 //! included; and a hovering quadrotor (four rotors): RK4 with sensors, as the PX4 link runs
-//! it, and AB2 without them, as `sixdof fly` of an `integrator = "ab2"` scenario runs it.
+//! it, and AB2 without them, as `sixdof fly` of an `integrator = "ab2"` scenario runs it;
+//! and the plane (UMN Ultra Stick) in cruise with its aerodynamics in the derivative form
+//! and written as functions (tests/data/airframes/plane_functions_aero.toml), sensors off,
+//! as `sixdof fly` runs it: the cost of the function form.
 //!
 //! Run: `cargo bench --bench step`. JSBSim's c172p costs about 7 us per step on this
 //! machine (tests/data/oracles/README.md, speed anchor).
 
 mod common;
 
-use common::{trimmed_world, trimmed_world_with};
+use common::{
+    plane_functions::plane_functions_text, trimmed_world, trimmed_world_of, trimmed_world_with,
+};
 use criterion::{Criterion, criterion_group, criterion_main};
 use sixdof::channels::ChannelCommands;
 use sixdof::sim::World;
@@ -30,6 +35,20 @@ fn bench_step(c: &mut Criterion) {
     let (mut world, channels) = trimmed_world_with("quadx", None, "integrator = \"ab2\"", "");
     world.set_sensors_enabled(false);
     bench_hover(c, "ab2 step, quadx 4 rotors, sensors off", world, &channels);
+    for (name, text) in [
+        ("derivative", None),
+        ("function", Some(plane_functions_text())),
+    ] {
+        let (mut world, channels) = match &text {
+            None => trimmed_world("plane", Some(17.0), ""),
+            Some(t) => trimmed_world_of("plane_functions", t, Some(17.0)),
+        };
+        world.set_sensors_enabled(false);
+        c.bench_function(
+            &format!("rk4 step, plane {name} model + US-1976, sensors off"),
+            |b| b.iter(|| world.step(black_box(&channels), true)),
+        );
+    }
 }
 
 /// A hovering quad's step. Open loop the hover is only neutrally stable: after ~50 s the

@@ -242,7 +242,11 @@ impl Vehicle {
             name: cfg.name.clone(),
             source: cfg.source.clone(),
             mass,
-            aero: cfg.aero.as_ref().map(|a| a.build()).transpose()?,
+            aero: cfg
+                .aero
+                .as_ref()
+                .map(|a| a.build_for(&surface_names))
+                .transpose()?,
             propulsors,
             actuators,
             ground,

@@ -8,7 +8,8 @@
 //! | [`units`] | the only place where non-SI units (deg, ft, hPa, gauss, MAVLink integers) appear |
 //! | [`earth`] | WGS-84 geodesy, gravity, Earth rotation; flat or ellipsoidal |
 //! | [`atmosphere`] | US Standard Atmosphere 1976, wind, shear, Dryden turbulence, gusts |
-//! | [`aero`] | stability-derivative aerodynamics |
+//! | [`expr`] | expressions over named signals compiled to flat programs; gridded tables |
+//! | [`aero`] | aerodynamics: stability derivatives, or coefficients as functions |
 //! | [`channels`] | the 16 normalised output channels, their roles and ranges, the sanitiser |
 //! | [`mass`] | mass, CG and inertia, validated |
 //! | [`dynamics`] | rigid-body state, equations of motion, integrators |
@@ -43,6 +44,7 @@ pub mod channels;
 pub mod config;
 pub mod dynamics;
 pub mod earth;
+pub mod expr;
 pub mod frames;
 pub mod ground;
 pub mod launcher;

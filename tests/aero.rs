@@ -19,7 +19,7 @@ fn build_error(toml_text: &str) -> sixdof::config::ValidationError {
     cfg.build().expect_err("the [aero] text must be rejected")
 }
 
-fn flight(v_air_b: Vec3, omega_b: Vec3, density_kgpm3: f64) -> AeroInput {
+fn flight(v_air_b: Vec3, omega_b: Vec3, density_kgpm3: f64) -> AeroInput<'static> {
     AeroInput {
         v_air_b,
         omega_b,
@@ -27,6 +27,9 @@ fn flight(v_air_b: Vec3, omega_b: Vec3, density_kgpm3: f64) -> AeroInput {
         density_kgpm3,
         speed_of_sound_mps: 340.294,
         deflections: Deflections::default(),
+        altitude_m: 0.0,
+        channels: &[],
+        surface_rad: &[],
     }
 }
 

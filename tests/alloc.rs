@@ -1,11 +1,14 @@
 //! A step allocates nothing once warmed up: World::step of a trimmed Cessna cruise in wind
-//! and turbulence, a quadx on its gear and a quadx hovering (also with its rangefinder),
+//! and turbulence, the plane's cruise with its aerodynamics written as functions, a quadx
+//! on its gear and a quadx hovering (also with its rangefinder),
 //! with the sensors on (as the PX4 link runs them) and off (fly, ArduPilot), the auxiliary
 //! outputs read after every step, counted by a global allocator that counts every
 //! allocation of this test binary (one test, so no other thread allocates meanwhile).
 
 #[path = "common/counting_alloc.rs"]
 mod counting_alloc;
+#[path = "common/plane_functions.rs"]
+mod plane_functions;
 
 use counting_alloc::allocations as count;
 use sixdof::sim::{Scenario, World};
@@ -43,6 +46,18 @@ fn world_step_allocates_nothing_after_warm_up() {
     let hover_rangefinder =
         hover.replace("airframe = \"quadx\"", "airframe = \"quadx_rangefinder\"");
     assert_ne!(hover_rangefinder, hover, "the scenario names quadx");
+    let airframe = std::env::temp_dir().join(format!(
+        "sixdof-alloc-plane-functions-{}.toml",
+        std::process::id()
+    ));
+    std::fs::write(&airframe, plane_functions::plane_functions_text()).expect("temp file");
+    let plane = std::fs::read_to_string("tests/scenarios/airframe_plane_cruise.toml")
+        .unwrap()
+        .replace(
+            "airframe = \"plane\"",
+            &format!("airframe = {:?}", airframe.display().to_string()),
+        );
+    assert!(plane.contains("sixdof-alloc-plane-functions"), "the scenario names plane");
     let rk4_ab2 = |t: &str| {
         [
             t.to_string(),
@@ -51,6 +66,7 @@ fn world_step_allocates_nothing_after_warm_up() {
     };
     for (name, text) in [
         ("cessna172 cruise", &cruise),
+        ("plane cruise, function form", &plane),
         ("quadx ground", &ground),
         ("quadx hover", &hover),
         ("quadx_rangefinder hover", &hover_rangefinder),
@@ -69,4 +85,5 @@ fn world_step_allocates_nothing_after_warm_up() {
             }
         }
     }
+    let _ = std::fs::remove_file(&airframe);
 }

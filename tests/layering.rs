@@ -20,6 +20,7 @@ const PHYSICS: &[&str] = &[
     "config",
     "dynamics",
     "earth",
+    "expr",
     "frames",
     "ground",
     "launcher",

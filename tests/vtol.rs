@@ -328,6 +328,9 @@ fn the_quadplane_aero_matches_the_gazebo_segments_it_came_from() {
                     elevator_rad: c("elevator_rad"),
                     ..Deflections::default()
                 },
+                altitude_m: 100.0,
+                channels: &[],
+                surface_rad: &[],
             },
         );
         let f = Vec3::new(c("fx_n"), c("fy_n"), c("fz_n"));

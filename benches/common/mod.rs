@@ -1,5 +1,11 @@
-//! What the benchmarks share: a world trimmed in steady flight (or hover) over PX4's home.
+//! What the benchmarks share: a world trimmed in steady flight (or hover) over PX4's home,
+//! and the plane written as functions (tests/common/plane_functions.rs).
 
+#[path = "../../tests/common/plane_functions.rs"]
+pub mod plane_functions;
+
+use sixdof::airframe::Vehicle;
+use sixdof::sim::scenario::ScenarioConfig;
 use sixdof::sim::trim::{self, TrimRequest};
 use sixdof::sim::{Scenario, World};
 use std::path::Path;
@@ -23,7 +29,29 @@ pub fn trimmed_world_with(
         "airframe = \"{airframe}\"\nduration_s = 1.0\n{top}\n[initial]\nlat_deg = 47.397742\nlon_deg = 8.545594\nalt_m = 1500.0\nhome_alt_m = 488.0\n[environment]\nseed = 7\n{wind}"
     );
     let s = Scenario::from_toml("<bench>", &text, Path::new(".")).expect("bench scenario");
-    let mut world = s.world();
+    trimmed(s.world(), airspeed)
+}
+
+/// As [`trimmed_world`] for a vehicle given as airframe text (`airframe` names it).
+pub fn trimmed_world_of(
+    airframe: &str,
+    vehicle_text: &str,
+    airspeed: Option<f64>,
+) -> (World, [f64; 16]) {
+    let vehicle = Vehicle::from_toml(airframe, vehicle_text).expect("bench airframe");
+    let text = format!(
+        "airframe = \"{airframe}\"\nduration_s = 1.0\n[initial]\nlat_deg = 47.397742\nlon_deg = 8.545594\nalt_m = 1500.0\nhome_alt_m = 488.0\n"
+    );
+    let cfg: ScenarioConfig = toml::from_str(&text).expect("bench scenario");
+    let s = Scenario::with_airframe(cfg, &vehicle, "<bench>", &|e| {
+        panic!("{}: {}", e.key_path, e.message)
+    })
+    .expect("bench scenario");
+    trimmed(s.world(), airspeed)
+}
+
+/// `world` trimmed at `airspeed` (None: hover), its effectors settled.
+fn trimmed(mut world: World, airspeed: Option<f64>) -> (World, [f64; 16]) {
     let t = trim::trim(
         &world,
         &TrimRequest {

@@ -5,10 +5,12 @@
 //! above physics.
 
 use super::coefficient::{Coefficient, CoefficientConfig};
+use super::functions::{FunctionModel, References, TableConfig};
 use super::{AeroModel, Drag, Lateral, Lift, MachModel, Pitch, Polar, Stall};
 use crate::config::ValidationError;
 use crate::frames::Vec3;
 use serde::Deserialize;
+use std::collections::BTreeMap;
 
 /// Axes of the aerodynamic force coefficients CL, CD, CY.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
@@ -21,6 +23,9 @@ pub enum ForceAxes {
     /// Drag along -x and lift along -z of the stability axes, side force along body y
     /// (Beard & McLain eq. 4.19); equal to `wind` at beta = 0.
     Stability,
+    /// Body axes: CX forward, CY right, CZ down (NASA's F-16, Stevens & Lewis sec. 2.3).
+    /// Function form only (`cx`, `cy`, `cz` in `[aero.functions]`).
+    Body,
 }
 
 /// Axes of the moment coefficients Cl (roll), Cm, Cn, and of the rates p, r in their
@@ -192,6 +197,14 @@ pub struct AeroConfig {
     pub cn_rudder: CoefficientConfig,
 
     pub stall: Option<StallConfig>,
+
+    /// The function form: coefficients as expressions (see [`super::functions`]); when
+    /// given, it replaces every derivative term.
+    #[serde(default)]
+    pub functions: BTreeMap<String, String>,
+    /// Gridded tables the functions call by name.
+    #[serde(default)]
+    pub tables: BTreeMap<String, TableConfig>,
 }
 
 /// Default upper limit of the Mach number in the Prandtl-Glauert factor: at 0.95 the factor
@@ -264,7 +277,23 @@ impl AeroConfig {
     /// or r term is given (there is no safe default: texts differ; pitch is the same in
     /// both).
     pub fn build(&self) -> Result<AeroModel, ValidationError> {
+        self.build_for(&[])
+    }
+
+    /// As [`AeroConfig::build`], for an airframe with the `[[surfaces]]` named `surfaces`
+    /// (their deflections are variables of the function form).
+    pub fn build_for(&self, surfaces: &[&str]) -> Result<AeroModel, ValidationError> {
         let s_ref_m2 = positive("aero.s_ref_m2", self.s_ref_m2)?;
+        if !self.functions.is_empty() || !self.tables.is_empty() {
+            return self.build_functions(s_ref_m2, surfaces);
+        }
+        if self.force_axes == ForceAxes::Body {
+            return Err(ValidationError::new(
+                "aero.force_axes",
+                "body-axis force coefficients are given as functions: cx, cy, cz in \
+                 [aero.functions]; the derivative form is in \"wind\" or \"stability\" axes",
+            ));
+        }
         let keys = self.coefficient_keys();
         // The first given term (as "aero.<key>") whose key satisfies `wanted`.
         let first_given = |wanted: &dyn Fn(&str) -> bool| {
@@ -494,6 +523,168 @@ impl AeroConfig {
                 rudder: b("cn_rudder", &self.cn_rudder)?,
             },
             stall,
+            functions: None,
+        })
+    }
+}
+
+impl AeroConfig {
+    /// The function form: `[aero.functions]` and `[aero.tables]`, with the reference
+    /// geometry and axes of the derivative form; every derivative key, the polar, the stall
+    /// blend and the Mach correction are refused (a function writes them).
+    fn build_functions(
+        &self,
+        s_ref_m2: f64,
+        surfaces: &[&str],
+    ) -> Result<AeroModel, ValidationError> {
+        let refused = |key: &str| {
+            ValidationError::new(
+                format!("aero.{key}"),
+                "the function form ([aero.functions]) replaces the derivative terms: write this \
+                 term into a function, or leave out [aero.functions]",
+            )
+        };
+        if let Some((k, _)) = self.coefficient_keys().iter().find(|(_, c)| c.is_given()) {
+            return Err(refused(k));
+        }
+        for (given, key) in [
+            (self.cd_polar.is_some(), "cd_polar"),
+            (self.stall.is_some(), "stall"),
+            (
+                self.mach_correction != MachCorrection::None,
+                "mach_correction",
+            ),
+            (self.mach_reference.is_some(), "mach_reference"),
+            (self.mach_limit.is_some(), "mach_limit"),
+        ] {
+            if given {
+                return Err(refused(key));
+            }
+        }
+        if self.functions.is_empty() {
+            return Err(ValidationError::new(
+                "aero.tables",
+                "tables are read by functions: give [aero.functions] too",
+            ));
+        }
+        let b_ref_m = self
+            .b_ref_m
+            .map(|b| positive("aero.b_ref_m", b))
+            .transpose()?;
+        let cbar_ref_m = self
+            .cbar_ref_m
+            .map(|c| positive("aero.cbar_ref_m", c))
+            .transpose()?;
+        if let Some(i) = (0..3).find(|&i| !self.moment_ref_m[i].is_finite()) {
+            return Err(ValidationError::new(
+                "aero.moment_ref_m",
+                format!("component {i} is not a finite number"),
+            ));
+        }
+        let model = FunctionModel::build(
+            &self.functions,
+            &self.tables,
+            self.force_axes,
+            &References {
+                s_ref_m2,
+                b_ref_m,
+                cbar_ref_m,
+            },
+            surfaces,
+        )?;
+        // which reference lengths and axes the model needs
+        let defines = |n: &str| self.functions.contains_key(n);
+        let lateral = ["croll", "cn"].into_iter().find(|n| defines(n));
+        let lateral_rate = ["p_rps", "r_rps", "p_hat", "r_hat"]
+            .into_iter()
+            .find(|n| model.reads_input(n));
+        let need = |length: Option<f64>, key: &str, users: &[Option<&str>]| match (
+            length,
+            users.iter().flatten().next(),
+        ) {
+            (None, Some(user)) => Err(ValidationError::new(
+                format!("aero.{key}"),
+                format!("the reference length is required because the functions use `{user}`"),
+            )),
+            (l, _) => Ok(l.unwrap_or(0.0)),
+        };
+        let b_ref_m = need(
+            b_ref_m,
+            "b_ref_m",
+            &[
+                lateral,
+                ["p_hat", "r_hat"]
+                    .into_iter()
+                    .find(|n| model.reads_input(n)),
+            ],
+        )?;
+        let cbar_ref_m = need(
+            cbar_ref_m,
+            "cbar_ref_m",
+            &[
+                defines("cm").then_some("cm"),
+                ["q_hat", "alpha_dot_hat"]
+                    .into_iter()
+                    .find(|n| model.reads_input(n)),
+            ],
+        )?;
+        let moment_axes = match (self.moment_axes, lateral.or(lateral_rate)) {
+            (Some(a), _) => a,
+            (None, None) => MomentAxes::Body,
+            (None, Some(user)) => {
+                return Err(ValidationError::new(
+                    "aero.moment_axes",
+                    format!(
+                        "required because the functions use `{user}`: \"stability\" (moments and \
+                         the rates p, r in stability axes) or \"body\""
+                    ),
+                ));
+            }
+        };
+        let zero = || Coefficient::Constant(0.0);
+        let lift = || Lift {
+            c0: zero(),
+            alpha: zero(),
+            q: zero(),
+            alpha_dot: zero(),
+            elevator: zero(),
+            flap: zero(),
+            stabilator: zero(),
+        };
+        let lateral_terms = || Lateral {
+            c0: zero(),
+            beta: zero(),
+            p: zero(),
+            r: zero(),
+            aileron: zero(),
+            rudder: zero(),
+        };
+        Ok(AeroModel {
+            s_ref_m2,
+            b_ref_m,
+            cbar_ref_m,
+            moment_ref_m: Vec3::from(self.moment_ref_m),
+            force_axes: self.force_axes,
+            moment_axes,
+            mach: MachModel::None,
+            lift: lift(),
+            drag: Drag {
+                c0: zero(),
+                alpha: zero(),
+                alpha2: zero(),
+                beta2: zero(),
+                q: zero(),
+                elevator: zero(),
+                flap: zero(),
+                polar: None,
+            },
+            side: lateral_terms(),
+            roll: lateral_terms(),
+            pitch: lift(),
+            yaw: lateral_terms(),
+            stall: None,
+            scale: [1.0; 6],
+            functions: Some(Box::new(model)),
         })
     }
 }

@@ -1,7 +1,9 @@
-//! Aerodynamics: the stability-derivative model, written as data in `[aero]`.
+//! Aerodynamics: the stability-derivative model, written as data in `[aero]`; or, in its
+//! function form (`[aero.functions]`, [`functions`], docs/aero-expressions.md), any
+//! coefficient as an expression over named flight variables, compiled once at load.
 //!
-//! May use: [`crate::config`], [`crate::frames`] and [`crate::units`]; nothing above
-//! physics.
+//! May use: [`crate::config`], [`crate::expr`], [`crate::frames`] and [`crate::units`];
+//! nothing above physics.
 //!
 //! # Model
 //!
@@ -109,12 +111,14 @@
 
 pub mod coefficient;
 pub mod config;
+pub mod functions;
 
 pub use coefficient::{Coefficient, CoefficientConfig, Table};
 pub use config::{
     AeroConfig, CdPolarConfig, DEFAULT_MACH_LIMIT, ForceAxes, MachCorrection, MomentAxes,
     PolarLift, StallConfig,
 };
+pub use functions::{FunctionModel, TableConfig};
 
 use crate::frames::{Vec3, planar_norm};
 
@@ -133,7 +137,7 @@ pub struct Deflections {
 
 /// What the aerodynamic model needs to know about the flight condition.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AeroInput {
+pub struct AeroInput<'a> {
     /// Velocity of the CG relative to the air, body axes, m/s.
     pub v_air_b: Vec3,
     /// Body angular rate relative to the air mass (~ the Earth), rad/s.
@@ -144,6 +148,13 @@ pub struct AeroInput {
     /// Speed of sound, m/s; if not > 0, the Mach number is taken as 0.
     pub speed_of_sound_mps: f64,
     pub deflections: Deflections,
+    /// Height above the WGS-84 ellipsoid, m (read by the function form only).
+    pub altitude_m: f64,
+    /// The sanitised channel commands (the function form's `channel_N`; missing: 0).
+    pub channels: &'a [f64],
+    /// Each `[[surfaces]]` entry's deflection, rad, in airframe order (the function form's
+    /// `<surface>_deflection_rad`; missing: 0).
+    pub surface_rad: &'a [f64],
 }
 
 /// Aerodynamic force and moment about the CG in body axes, with the air data and the
@@ -261,6 +272,9 @@ pub struct AeroModel {
     /// Factors on the six coefficients' totals (CL, CD, CY, Cl, Cm, Cn), 1 as the file gives
     /// them; a varied vehicle ([`crate::variation`]) sets them.
     pub(crate) scale: [f64; 6],
+    /// The function form ([`functions`]): when set, its coefficients replace the terms above
+    /// (which are then all zero).
+    pub(crate) functions: Option<Box<FunctionModel>>,
 }
 
 /// Factors on the aerodynamic coefficients' totals, as a Monte Carlo study of an aero
@@ -394,6 +408,9 @@ impl AeroModel {
                         f64::INFINITY
                     },
                     deflections: Deflections::default(),
+                    altitude_m: 0.0,
+                    channels: &[],
+                    surface_rad: &[],
                 },
             );
             (out.cl, out.moment_b.y / (self.s_ref_m2 * cbar))
@@ -558,7 +575,9 @@ pub fn air_data(v_air_b: &Vec3) -> (f64, f64, f64) {
 }
 
 /// Aerodynamic force and moment about the CG, body axes (see the module docs for the
-/// equations). Pure; no allocation; finite for every finite input, zero at V = 0.
+/// equations). Pure; finite for every finite input, zero at V = 0. A function-form model
+/// gets fresh registers here (an allocation); a simulation keeps its own
+/// ([`AeroModel::registers`], [`forces_in`]).
 pub fn forces(model: &AeroModel, input: &AeroInput) -> AeroOutput {
     forces_with_air_data(model, input, air_data(&input.v_air_b))
 }
@@ -568,12 +587,36 @@ pub fn forces(model: &AeroModel, input: &AeroInput) -> AeroOutput {
 pub fn forces_with_air_data(
     model: &AeroModel,
     input: &AeroInput,
+    air: (f64, f64, f64),
+) -> AeroOutput {
+    forces_in(model, input, air, &mut model.registers())
+}
+
+impl AeroModel {
+    /// Registers for [`forces_in`]: the function form's register file (empty for the
+    /// derivative form, which needs none).
+    pub fn registers(&self) -> Vec<f64> {
+        self.functions
+            .as_ref()
+            .map_or_else(Vec::new, |f| f.registers())
+    }
+
+    /// The function form, when the model is written as functions.
+    pub fn functions(&self) -> Option<&FunctionModel> {
+        self.functions.as_deref()
+    }
+}
+
+/// [`forces_with_air_data`] in `registers` (from [`AeroModel::registers`] of the same model):
+/// no allocation.
+pub fn forces_in(
+    model: &AeroModel,
+    input: &AeroInput,
     (alpha, beta, v): (f64, f64, f64),
+    registers: &mut [f64],
 ) -> AeroOutput {
     let rho = input.density_kgpm3;
     let qbar = 0.5 * rho * v * v;
-    // qbar (w l / 2V) = rho V w l / 4: the rate terms without a division by V.
-    let rate_pressure = 0.25 * rho * v;
     let mach = if input.speed_of_sound_mps > 0.0 {
         v / input.speed_of_sound_mps
     } else {
@@ -586,32 +629,59 @@ pub fn forces_with_air_data(
         MomentAxes::Body => *w,
         MomentAxes::Stability => Vec3::new(w.x * ca + w.z * sa, w.y, w.z * ca - w.x * sa),
     };
-    let t = model.terms(
-        alpha,
-        beta,
-        mach,
-        &pqr,
-        input.alpha_dot_rps,
-        &input.deflections,
-    );
-
-    // "Pressures" qbar C (Pa): force = S x this, moment = S x length x this.
     let k = &model.scale;
-    let pressure: [f64; 6] =
-        std::array::from_fn(|i| k[i] * (qbar * t.stat[i] + rate_pressure * t.rate[i]));
+    // "Pressures" qbar C (Pa): force = S x this, moment = S x length x this; and the
+    // coefficients where qbar = 0.
+    let (pressure, at_rest): ([f64; 6], [f64; 6]) = match &model.functions {
+        None => {
+            let t = model.terms(
+                alpha,
+                beta,
+                mach,
+                &pqr,
+                input.alpha_dot_rps,
+                &input.deflections,
+            );
+            // qbar (w l / 2V) = rho V w l / 4: the rate terms without a division by V.
+            let rate_pressure = 0.25 * rho * v;
+            (
+                std::array::from_fn(|i| k[i] * (qbar * t.stat[i] + rate_pressure * t.rate[i])),
+                std::array::from_fn(|i| k[i] * t.stat[i]),
+            )
+        }
+        Some(f) => {
+            let c = function_coefficients(
+                model,
+                f,
+                input,
+                [alpha, beta, v, qbar, mach],
+                &pqr,
+                registers,
+            );
+            let c = scaled(model.force_axes, k, c, sa, ca);
+            let p = if qbar == 0.0 {
+                [0.0; 6]
+            } else {
+                c.map(|ci| qbar * ci)
+            };
+            (p, c)
+        }
+    };
     let s = model.s_ref_m2;
-    let (lift, drag, side) = (s * pressure[0], s * pressure[1], s * pressure[2]);
+    let (f0, f1, f2) = (s * pressure[0], s * pressure[1], s * pressure[2]);
     let z_s = Vec3::new(-sa, 0.0, ca);
     let force_b = match model.force_axes {
         ForceAxes::Wind => {
+            // lift, drag, side
             let x_w = Vec3::new(ca * cb, sb, sa * cb);
             let y_w = Vec3::new(-ca * sb, cb, -sa * sb);
-            -drag * x_w + side * y_w - lift * z_s
+            -f1 * x_w + f2 * y_w - f0 * z_s
         }
         ForceAxes::Stability => {
             let x_s = Vec3::new(ca, 0.0, sa);
-            -drag * x_s + side * Vec3::y() - lift * z_s
+            -f1 * x_s + f2 * Vec3::y() - f0 * z_s
         }
+        ForceAxes::Body => Vec3::new(f0, f1, f2),
     };
     let roll = s * model.b_ref_m * pressure[3];
     let pitch = s * model.cbar_ref_m * pressure[4];
@@ -622,11 +692,18 @@ pub fn forces_with_air_data(
     };
     let moment_b = moment_ref + model.moment_ref_m.cross(&force_b);
 
-    let coefficient: [f64; 6] = if qbar > 0.0 {
+    let mut coefficient: [f64; 6] = if qbar > 0.0 {
         std::array::from_fn(|i| pressure[i] / qbar)
     } else {
-        std::array::from_fn(|i| k[i] * t.stat[i])
+        at_rest
     };
+    if model.force_axes == ForceAxes::Body {
+        // report lift and drag (stability axes) and side force, as for the other axes
+        let (cx, cy, cz) = (coefficient[0], coefficient[1], coefficient[2]);
+        coefficient[0] = cx * sa - cz * ca;
+        coefficient[1] = -cx * ca - cz * sa;
+        coefficient[2] = cy;
+    }
     AeroOutput {
         force_b,
         moment_b,
@@ -644,6 +721,74 @@ pub fn forces_with_air_data(
     }
 }
 
+/// The function form's six coefficients at one flight condition; `air` is alpha, beta, V,
+/// qbar, Mach and `pqr` the rates in the moment axes.
+fn function_coefficients(
+    model: &AeroModel,
+    f: &FunctionModel,
+    input: &AeroInput,
+    air: [f64; 5],
+    pqr: &Vec3,
+    registers: &mut [f64],
+) -> [f64; 6] {
+    let [alpha, beta, v, qbar, mach] = air;
+    let (b, c) = (model.b_ref_m, model.cbar_ref_m);
+    // nondimensional rates w l / 2V, 0 at V = 0 where they are not defined
+    let half_over_v = if v > 0.0 { 0.5 / v } else { 0.0 };
+    let hat = |rate: f64, length: f64| rate * length * half_over_v;
+    let d = &input.deflections;
+    let values = [
+        alpha,
+        beta,
+        alpha.to_degrees(),
+        beta.to_degrees(),
+        input.alpha_dot_rps,
+        v,
+        mach,
+        qbar,
+        input.density_kgpm3,
+        input.speed_of_sound_mps,
+        input.altitude_m,
+        pqr.x,
+        pqr.y,
+        pqr.z,
+        hat(pqr.x, b),
+        hat(pqr.y, c),
+        hat(pqr.z, b),
+        hat(input.alpha_dot_rps, c),
+        d.aileron_rad,
+        d.elevator_rad,
+        d.rudder_rad,
+        d.flap_rad,
+        d.stabilator_rad,
+    ];
+    f.coefficients(
+        registers,
+        &functions::Variables { values },
+        input.channels,
+        input.surface_rad,
+    )
+}
+
+/// The coefficient factors of a varied vehicle applied: directly to lift, drag, side force
+/// and the moments; a body-axis model's CX, CZ are turned into stability-axis lift and drag
+/// (`CL = CX sin a - CZ cos a`, `CD = -CX cos a - CZ sin a`), scaled and turned back.
+fn scaled(axes: ForceAxes, k: &[f64; 6], c: [f64; 6], sa: f64, ca: f64) -> [f64; 6] {
+    if *k == [1.0; 6] {
+        return c;
+    }
+    let mut out: [f64; 6] = std::array::from_fn(|i| k[i] * c[i]);
+    if axes == ForceAxes::Body {
+        let (cx, cz) = (c[0], c[2]);
+        let cl = k[0] * (cx * sa - cz * ca);
+        let cd = k[1] * (-cx * ca - cz * sa);
+        out[0] = -cd * ca + cl * sa;
+        out[1] = k[2] * c[1];
+        out[2] = -cd * sa - cl * ca;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -653,7 +798,7 @@ mod tests {
         cfg.build().expect("build")
     }
 
-    fn input(v_air_b: Vec3, omega_b: Vec3) -> AeroInput {
+    fn input(v_air_b: Vec3, omega_b: Vec3) -> AeroInput<'static> {
         AeroInput {
             v_air_b,
             omega_b,
@@ -661,6 +806,9 @@ mod tests {
             density_kgpm3: 1.225,
             speed_of_sound_mps: 340.294,
             deflections: Deflections::default(),
+            altitude_m: 0.0,
+            channels: &[],
+            surface_rad: &[],
         }
     }
 

@@ -57,7 +57,7 @@ use crate::ground::{CrashReason, GroundCommands, GroundOutput, GroundState};
 use crate::launcher::LaunchState;
 use crate::propulsion::{PropulsionInput, PropulsorState};
 use crate::sensors::{SensorReadings, Sensors};
-use std::cell::OnceCell;
+use std::cell::{OnceCell, RefCell};
 
 pub use crate::channels::{CHANNELS, ChannelCommands};
 
@@ -142,6 +142,8 @@ struct Effectors<'a> {
     deflections: Deflections,
     /// Every surface's deflection, rad (a tilting propulsor's servo among them).
     surface_rad: &'a [f64],
+    /// The sanitised channel commands (a function-form aerodynamic model may read them).
+    channels: &'a [f64; CHANNELS],
     propulsors: &'a [PropulsorState],
     ground_state: &'a GroundState,
     ground_cmd: &'a GroundCommands,
@@ -198,6 +200,9 @@ pub struct World {
     held: bool,
     /// Simulation parameters and the faults they put in force.
     faults: faults::Faults,
+    /// The registers of a function-form aerodynamic model (empty for the derivative form),
+    /// borrowed by each evaluation: no allocation per step.
+    aero_registers: RefCell<Vec<f64>>,
 }
 
 impl World {
@@ -216,8 +221,15 @@ impl World {
             .map(|p| p.steady_state(0.0, false))
             .collect();
         let actuators = vehicle.actuators.clone();
+        let aero_registers = RefCell::new(
+            vehicle
+                .aero
+                .as_ref()
+                .map_or_else(Vec::new, |a| a.registers()),
+        );
         let aux_fx = AuxEffectors {
             deflections: Deflections::default(),
+            channels: [0.0; CHANNELS],
             surface_rad: actuators.surface_deflections_rad().to_vec(),
             propulsors: propulsors.clone(),
             ground_cmd: GroundCommands::default(),
@@ -266,6 +278,7 @@ impl World {
             hold_at_start: false,
             held: false,
             faults: faults::Faults::default(),
+            aero_registers,
         };
         w.ground_reach_m = w.vehicle.ground.as_ref().map_or(0.0, |g| {
             g.contacts
@@ -450,9 +463,11 @@ impl World {
         self.update_wind(t);
         let alpha_before = self.flow.alpha_rad;
 
+        let sanitised = self.actuators.sanitised();
         let mut effectors = Effectors {
             deflections: self.actuators.deflections(),
             surface_rad: self.actuators.surface_deflections_rad(),
+            channels: &sanitised,
             propulsors: &self.propulsors,
             ground_state: &self.ground_state,
             ground_cmd: &self.ground_cmd,
@@ -552,9 +567,11 @@ impl World {
             Some(g) => g.commands(&actuators.sanitised()),
             None => GroundCommands::default(),
         };
+        let sanitised = actuators.sanitised();
         let effectors = Effectors {
             deflections: actuators.deflections(),
             surface_rad: actuators.surface_deflections_rad(),
+            channels: &sanitised,
             propulsors: &propulsors,
             ground_state: &self.ground_state,
             ground_cmd: &ground_cmd,

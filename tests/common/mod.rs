@@ -2,10 +2,11 @@
 //! propulsor snippets. The submodules: `px4` the fake PX4 the link tests play, `px4_plant`
 //! the plant as tests/link_px4_*.rs run it, and the fixtures of tests/ground_*.rs,
 //! tests/propulsion_*.rs and tests/sensors_*.rs (`ground_fixtures`, `propulsion_fixtures`,
-//! `sensor_fixtures`).
+//! `sensor_fixtures`), and the plane written as functions (`plane_functions`).
 #![allow(dead_code)]
 
 pub mod ground_fixtures;
+pub mod plane_functions;
 pub mod propulsion_fixtures;
 pub mod px4;
 pub mod px4_plant;

@@ -76,7 +76,7 @@ impl World {
         let mut wrench = Wrench::default();
         let aero_out = match &self.vehicle.aero {
             Some(model) => {
-                let out = aero::forces_with_air_data(
+                let out = aero::forces_in(
                     model,
                     &AeroInput {
                         v_air_b,
@@ -85,8 +85,12 @@ impl World {
                         density_kgpm3: air.density_kgpm3,
                         speed_of_sound_mps: air.speed_of_sound_mps,
                         deflections: fx.deflections,
+                        altitude_m: alt,
+                        channels: fx.channels,
+                        surface_rad: fx.surface_rad,
                     },
                     air_data.unwrap_or_else(|| aero::air_data(&v_air_b)),
+                    &mut self.aero_registers.borrow_mut(),
                 );
                 wrench += Wrench {
                     force_b: out.force_b,

@@ -2,7 +2,7 @@
 //! step starts from, and the auxiliary outputs, evaluated when first read (module
 //! documentation of [`super`]).
 //!
-//! May use: [`crate::aero`], [`crate::dynamics`], [`crate::frames`], [`crate::ground`],
+//! May use: [`crate::aero`], [`crate::channels`], [`crate::dynamics`], [`crate::frames`], [`crate::ground`],
 //! [`crate::propulsion`], [`crate::sensors`] and the rest of the world ([`super`]); nothing
 //! above the simulation.
 
@@ -33,6 +33,7 @@ pub(super) struct Flow {
 #[derive(Clone, Debug)]
 pub(super) struct AuxEffectors {
     pub(super) deflections: Deflections,
+    pub(super) channels: [f64; crate::channels::CHANNELS],
     pub(super) surface_rad: Vec<f64>,
     pub(super) propulsors: Vec<PropulsorState>,
     pub(super) ground_cmd: GroundCommands,
@@ -73,6 +74,7 @@ impl World {
         let launch_force_b = self.launch_force_b();
         let fx = &mut self.aux_fx;
         fx.deflections = self.actuators.deflections();
+        fx.channels = self.actuators.sanitised();
         fx.surface_rad
             .copy_from_slice(self.actuators.surface_deflections_rad());
         fx.propulsors.clone_from(&self.propulsors);
@@ -105,6 +107,7 @@ impl World {
         let effectors = Effectors {
             deflections: fx.deflections,
             surface_rad: &fx.surface_rad,
+            channels: &fx.channels,
             propulsors: &fx.propulsors,
             ground_state: &self.ground_state,
             ground_cmd: &fx.ground_cmd,
