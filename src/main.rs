@@ -1,7 +1,7 @@
 //! `sixdof`: the command-line front end.
 //!
-//! May use: the library's [`sixdof::airframe`], [`sixdof::config`], [`sixdof::sim`],
-//! [`sixdof::batch`] and [`sixdof::link`].
+//! May use: the library's [`sixdof::airframe`], [`sixdof::config`], [`sixdof::earth`],
+//! [`sixdof::sim`], [`sixdof::batch`] and [`sixdof::link`].
 //!
 //! Exit codes: 0 success, 1 I/O or runtime failure (a file that cannot be read or written, a
 //! socket, a trim that did not converge), 2 bad input (a configuration file or an argument),
@@ -122,11 +122,23 @@ struct Condition {
     /// Turn rate, deg/s (right positive).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     turn_rate: f64,
+    /// Gravity of the flat Earth: `normal` (WGS-84 normal gravity at PX4's home latitude
+    /// and the altitude, as an accelerometer there reads it) or `constant` (g0 =
+    /// 9.80665 m/s^2 everywhere, as Stengel's FLIGHT has it).
+    #[arg(long, value_enum, default_value_t = Gravity::Normal)]
+    gravity: Gravity,
     /// A simulation parameter in force for the trim, as a world file's `[params]` sets it
     /// (repeatable): `--param SIM_ENGINE_FAIL=1` trims with propulsor 0 failed.
     #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_param,
           allow_negative_numbers = true)]
     params: Vec<(String, f64)>,
+}
+
+/// `--gravity` of trim and linearize.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Gravity {
+    Normal,
+    Constant,
 }
 
 /// `NAME=VALUE` with a finite value (the name is checked against the registry later).
@@ -540,7 +552,12 @@ fn solve_trim(
         );
         return Err(ExitCode::from(2));
     }
-    let mut world = trim::world_for(&c.airframe, altitude).map_err(|e| config_error(&e))?;
+    let gravity = match c.gravity {
+        Gravity::Normal => sixdof::earth::FlatGravity::Normal,
+        Gravity::Constant => sixdof::earth::FlatGravity::Constant,
+    };
+    let mut world = trim::world_with_gravity(&c.airframe, altitude, trim::PX4_HOME.2, gravity)
+        .map_err(|e| config_error(&e))?;
     for (name, value) in &c.params {
         world
             .set_param_by_name(name, *value, sim::params::Source::CommandLine)

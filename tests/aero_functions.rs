@@ -348,3 +348,44 @@ fn the_reference_lists_every_variable_and_shows_the_shipped_example() {
         "the example of docs/aero-expressions.md is not the shipped file"
     );
 }
+
+/// The business jet's Mach factors, read back from its coefficients at M 0.6: Stengel's
+/// modified Helmbold lift-slope factors (wing 1.1283, horizontal tail 1.1063, vertical tail
+/// 1.0100) and the Prandtl factor on CD0 (1.2315), as evaluated independently when the
+/// airframe held them as Mach tables (to the 5 digits printed then: 1e-4).
+#[test]
+#[allow(clippy::approx_constant)] // 1.1283 is Stengel's wing factor, not 2/sqrt(pi)
+fn the_bizjets_mach_factors_are_stengels_at_mach_0_6() {
+    let bizjet = sixdof::airframe::resolve("bizjet", std::path::Path::new(".")).expect("bizjet");
+    let m = bizjet.aero.as_ref().expect("aero");
+    let at = |alpha: f64, beta: f64| {
+        let v = 200.0;
+        let mut i = input(
+            Vec3::new(
+                alpha.cos() * beta.cos(),
+                beta.sin(),
+                alpha.sin() * beta.cos(),
+            ) * v,
+            Vec3::zeros(),
+            Deflections::default(),
+        );
+        i.speed_of_sound_mps = v / 0.6;
+        aero::forces(m, &i)
+    };
+    let (a, b) = (0.05, 0.05);
+    let wing = (at(a, 0.0).cl - 0.1095) / (5.6575 * a);
+    let htail = at(a, 0.0).cm / (-1.231 * a);
+    let vtail = at(0.0, b).cy / (-0.7162 * b);
+    let prandtl = (at(0.0, 0.0).cd - 0.0718 * 0.1095 * 0.1095) / 0.0255;
+    eprintln!(
+        "bizjet at M 0.6: wing {wing:.5}, horizontal tail {htail:.5}, vertical tail {vtail:.5}, Prandtl {prandtl:.5}"
+    );
+    for (got, want) in [
+        (wing, 1.1283),
+        (htail, 1.1063),
+        (vtail, 1.0100),
+        (prandtl, 1.2315),
+    ] {
+        assert!((got - want).abs() < 1e-4, "{got} against {want}");
+    }
+}

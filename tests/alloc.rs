@@ -57,7 +57,10 @@ fn world_step_allocates_nothing_after_warm_up() {
             "airframe = \"plane\"",
             &format!("airframe = {:?}", airframe.display().to_string()),
         );
-    assert!(plane.contains("sixdof-alloc-plane-functions"), "the scenario names plane");
+    assert!(
+        plane.contains("sixdof-alloc-plane-functions"),
+        "the scenario names plane"
+    );
     let rk4_ab2 = |t: &str| {
         [
             t.to_string(),

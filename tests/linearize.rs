@@ -308,3 +308,105 @@ fn eigenvalues_of_a_equal_the_printed_modes() {
         );
     }
 }
+
+/// Stengel's FLIGHT (2015 release, `AeroModelMach.m` business jet, run in Octave with tight
+/// trim tolerances) at TAS 98.5070654 m/s, 3052 m (Mach 0.3 in FLIGHT's atmosphere), its
+/// flat Earth with g0: trim alpha 3.98229 deg, stabilator -2.13976 deg (trailing edge up),
+/// throttle 0.187928; the eigenvalues of its 12-state A. `sixdof linearize bizjet` on the
+/// same flat Earth with constant gravity (`--gravity constant`) gives every eigenvalue within
+/// 1 % in real and imaginary part (the height root 5 %: FLIGHT's tabulated density falls
+/// 1.6 % faster with height at 3 km than US-1976's), the trim alpha within 0.01 deg
+/// (FLIGHT's tabulated density is 0.24 % below US-1976's there, which alone lifts its alpha
+/// by about 0.01 deg) and three roots exactly zero. Measured: at most 0.29 % (spiral), the
+/// height root 1.6 %, alpha 0.0083 deg.
+#[test]
+fn the_bizjet_linearizes_as_stengels_flight() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sixdof"))
+        .args([
+            "linearize",
+            "bizjet",
+            "--altitude",
+            "3052",
+            "--airspeed",
+            "98.5070654",
+            "--gravity",
+            "constant",
+        ])
+        .output()
+        .expect("runs sixdof");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let trim = &doc["trim"];
+    let alpha = trim["alpha_deg"].as_f64().expect("alpha");
+    eprintln!("bizjet trim alpha {alpha:.5} deg (FLIGHT 3.98229)");
+    assert!((alpha - 3.98229).abs() < 0.01, "alpha {alpha}");
+    let command = |label: &str| {
+        trim["channels"]
+            .as_array()
+            .expect("channels")
+            .iter()
+            .find(|c| c["label"] == label)
+            .and_then(|c| c["command"].as_f64())
+            .expect("the channel")
+    };
+    // the stabilator channel is reversed, +-10 deg: +1 = 10 deg trailing edge up
+    let (stab_deg, throttle) = (-10.0 * command("stabilator"), command("engines throttle"));
+    eprintln!(
+        "bizjet stabilator {stab_deg:.5} deg (FLIGHT -2.13976), throttle {throttle:.6} (0.187928)"
+    );
+    assert!((stab_deg / -2.13976 - 1.0).abs() < 0.01, "{stab_deg}");
+    assert!((throttle / 0.187928 - 1.0).abs() < 0.01, "{throttle}");
+    let modes = doc["modes"].as_array().expect("modes");
+    let roots = |name: &str| -> Vec<(f64, f64)> {
+        modes
+            .iter()
+            .filter(|m| m["mode"] == name)
+            .map(|m| (m["real"].as_f64().unwrap(), m["imag"].as_f64().unwrap()))
+            .collect()
+    };
+    let flight: [(&str, f64, f64, f64); 6] = [
+        ("short period", -1.23108, 2.71131, 0.01),
+        ("dutch roll", -0.114927, 1.34592, 0.01),
+        ("roll", -1.15878, 0.0, 0.01),
+        ("phugoid", -0.00689465, 0.133003, 0.01),
+        ("spiral", 0.0104365, 0.0, 0.01),
+        ("height", -0.000648705, 0.0, 0.05),
+    ];
+    for (name, re, im, tol) in flight {
+        let found = roots(name);
+        assert_eq!(
+            found.len(),
+            if im > 0.0 { 2 } else { 1 },
+            "{name}: {found:?}"
+        );
+        let (r, i) = found
+            .iter()
+            .copied()
+            .find(|&(_, i)| i >= 0.0)
+            .expect("the upper root");
+        let (dr, di) = (
+            (r / re - 1.0).abs(),
+            if im > 0.0 {
+                (i / im - 1.0).abs()
+            } else {
+                i.abs()
+            },
+        );
+        eprintln!(
+            "bizjet {name}: {r:.6} {i:+.6}i against FLIGHT {re} {im:+}i: {:.2} %, {:.2} %",
+            100.0 * dr,
+            100.0 * di
+        );
+        assert!(dr < tol && di < tol, "{name}: {r} {i} against {re} {im}");
+    }
+    let zeros = roots("neutral");
+    assert_eq!(zeros.len(), 3, "{zeros:?}");
+    assert!(
+        zeros.iter().all(|&(r, i)| r == 0.0 && i == 0.0),
+        "{zeros:?}"
+    );
+}

@@ -29,7 +29,7 @@ use super::solve::least_squares;
 use super::world::{CHANNELS, ChannelCommands, World};
 use crate::actuators::ChannelRole;
 use crate::dynamics::RigidBodyState;
-use crate::earth::Geodetic;
+use crate::earth::{FlatGravity, Geodetic};
 use crate::frames::{Vec3, quat_from_euler};
 
 /// What steady flight is asked for.
@@ -516,11 +516,27 @@ pub fn world_over(
     alt_m: f64,
     home_alt_m: f64,
 ) -> Result<World, crate::config::ConfigError> {
+    world_with_gravity(airframe, alt_m, home_alt_m, FlatGravity::Normal)
+}
+
+/// As [`world_over`], with the flat Earth's gravity model (`Constant`: g0 everywhere, as
+/// Stengel's FLIGHT).
+pub fn world_with_gravity(
+    airframe: &str,
+    alt_m: f64,
+    home_alt_m: f64,
+    gravity: FlatGravity,
+) -> Result<World, crate::config::ConfigError> {
     let mut initial =
         super::scenario::InitialCondition::on_ground_at(PX4_HOME.0, PX4_HOME.1, alt_m);
     initial.on_ground = false;
     initial.home_alt_m = Some(home_alt_m);
-    super::WorldBuilder::new(airframe, initial).build()
+    super::WorldBuilder::new(airframe, initial)
+        .environment(super::scenario::EnvironmentConfig {
+            earth: crate::earth::EarthConfig::Flat { gravity },
+            ..Default::default()
+        })
+        .build()
 }
 
 /// Why a trim found no steady flight, in words: what ran out.
