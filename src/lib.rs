@@ -20,6 +20,7 @@
 //! | [`config`] | TOML loading with errors that name file, line, column and key |
 //! | [`sim`] | the world (owner of time and the step), scenarios, CSV output |
 //! | [`batch`] | campaigns: many headless runs with dispersed values, on all cores, sharded |
+//! | [`import`] | model importers: AIAA S-119 (DAVE-ML) files to airframe files, their check cases run |
 //! | [`link`] | the PX4 SITL (`simulator_mavlink`) and ground-station links over MAVLink: `sixdof run` |
 //!
 //! # Layers
@@ -47,6 +48,7 @@ pub mod earth;
 pub mod expr;
 pub mod frames;
 pub mod ground;
+pub mod import;
 pub mod launcher;
 pub mod link;
 pub mod mass;

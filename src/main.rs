@@ -1,7 +1,7 @@
 //! `sixdof`: the command-line front end.
 //!
 //! May use: the library's [`sixdof::airframe`], [`sixdof::config`], [`sixdof::earth`],
-//! [`sixdof::sim`], [`sixdof::batch`] and [`sixdof::link`].
+//! [`sixdof::sim`], [`sixdof::batch`], [`sixdof::import`] and [`sixdof::link`].
 //!
 //! Exit codes: 0 success, 1 I/O or runtime failure (a file that cannot be read or written, a
 //! socket, a trim that did not converge), 2 bad input (a configuration file or an argument),
@@ -101,8 +101,38 @@ enum Command {
         #[arg(long)]
         csv: Option<PathBuf>,
     },
+    /// Import a published model as an airframe file: `sixdof import daveml FILE.dml ...
+    /// --out airframes/NAME.toml` (its check cases run first).
+    Import {
+        #[command(subcommand)]
+        format: ImportFormat,
+    },
     /// Be the plant a PX4 or ArduPilot SITL connects to (the default command).
     Run(RunArgs),
+}
+
+#[derive(Subcommand)]
+enum ImportFormat {
+    /// AIAA S-119 (DAVE-ML 2.0): the aerodynamic and mass-properties models of one vehicle.
+    Daveml {
+        /// The model files (.dml).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// The airframe file to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// The airframe's name (default: the output file's stem).
+        #[arg(long)]
+        name: Option<String>,
+        /// An input of a static model (the mass properties' CG position), NAME=VALUE.
+        #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_param,
+              allow_negative_numbers = true)]
+        set: Vec<(String, f64)>,
+        /// Where the files come from and their licence (the airframe's `source`; default:
+        /// the files' names, titles and versions).
+        #[arg(long)]
+        source: Option<String>,
+    },
 }
 
 /// The flight condition of `trim` and `linearize`.
@@ -292,6 +322,31 @@ fn main() -> ExitCode {
             json,
             write_scenario,
         }) => trim(&condition, json, write_scenario.as_deref()),
+        Some(Command::Import {
+            format:
+                ImportFormat::Daveml {
+                    files,
+                    out,
+                    name,
+                    set,
+                    source,
+                },
+        }) => {
+            let name = name.unwrap_or_else(|| {
+                out.file_stem()
+                    .map_or("imported".into(), |s| s.to_string_lossy().into_owned())
+            });
+            match sixdof::import::import_daveml(&files, &out, &name, &set, source.as_deref()) {
+                Ok(report) => match emit(&report) {
+                    Ok(()) => ExitCode::SUCCESS,
+                    Err(code) => code,
+                },
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(if e.line == 0 { 1 } else { 2 })
+                }
+            }
+        }
         Some(Command::Linearize {
             condition,
             json,

@@ -37,6 +37,9 @@ const SIM: &str = "sim";
 const LINK: &str = "link";
 /// Campaigns of headless runs: on top beside the links, above the simulation.
 const BATCH: &str = "batch";
+/// Model importers (front ends that read published models and write airframe files): on
+/// top beside the links.
+const IMPORT: &str = "import";
 
 /// The sentence every opening module doc carries.
 const MAY_USE: &str = "May use:";
@@ -338,13 +341,13 @@ fn fail_with(failures: Vec<String>, what: &str) {
 fn every_module_belongs_to_a_layer() {
     let mut failures = Vec::new();
     for m in top_level_modules() {
-        if !PHYSICS.contains(&m.as_str()) && ![SIM, LINK, BATCH].contains(&m.as_str()) {
+        if !PHYSICS.contains(&m.as_str()) && ![SIM, LINK, BATCH, IMPORT].contains(&m.as_str()) {
             failures.push(format!("src/lib.rs declares `{m}`, which is in no layer"));
         }
     }
     for s in sources() {
         let top = s.top();
-        if !PHYSICS.contains(&top) && ![SIM, LINK, BATCH, "lib", "main"].contains(&top) {
+        if !PHYSICS.contains(&top) && ![SIM, LINK, BATCH, IMPORT, "lib", "main"].contains(&top) {
             failures.push(format!("src/{} belongs to no layer", s.rel));
         }
     }
@@ -405,7 +408,7 @@ fn no_physics_module_reaches_up_to_sim_or_link() {
     let mut failures = Vec::new();
     for s in sources().iter().filter(|s| PHYSICS.contains(&s.top())) {
         for m in modules_used(s, true) {
-            if m == SIM || m == LINK || m == BATCH {
+            if m == SIM || m == LINK || m == BATCH || m == IMPORT {
                 failures.push(format!("src/{}: physics uses `crate::{m}`", s.rel));
             }
         }
@@ -417,7 +420,7 @@ fn no_physics_module_reaches_up_to_sim_or_link() {
 fn no_simulation_module_reaches_up_to_link_or_batch() {
     let mut failures = Vec::new();
     for s in sources().iter().filter(|s| s.top() == SIM) {
-        for top in [LINK, BATCH] {
+        for top in [LINK, BATCH, IMPORT] {
             if modules_used(s, true).contains(top) {
                 failures.push(format!("src/{}: the simulation uses `crate::{top}`", s.rel));
             }
