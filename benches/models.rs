@@ -215,22 +215,29 @@ fn bench_models(c: &mut Criterion) {
 }
 
 /// The plane's aerodynamics at its trimmed cruise, in the derivative form and written as
-/// functions (tests/data/airframes/plane_functions_aero.toml), each with its registers as
-/// the world keeps them.
+/// functions (tests/data/airframes/plane_functions_aero.toml), the business jet's
+/// AeroModelMach functions at its cruise and the imported F-16's (airframes/f16.toml) at
+/// the air data of its start (untrimmed: it has no controls yet), each with its
+/// registers as the world keeps them.
 fn bench_plane_aero(c: &mut Criterion) {
     let text = common::plane_functions::plane_functions_text();
     for (name, world) in [
         (
-            "derivatives",
+            "plane, derivatives",
             common::trimmed_world("plane", Some(17.0), "").0,
         ),
         (
-            "functions",
+            "plane, functions",
             common::trimmed_world_of("plane_functions", &text, Some(17.0)).0,
         ),
+        (
+            "bizjet, AeroModelMach functions",
+            common::trimmed_world("bizjet", Some(98.5), "").0,
+        ),
+        ("f16, imported DAVE-ML functions", common::f16_world()),
     ] {
         let aux = world.evaluate_auxiliary();
-        let model = world.vehicle().aero.as_ref().expect("the plane has aero");
+        let model = world.vehicle().aero.as_ref().expect("aero");
         let input = AeroInput {
             v_air_b: aux.air_velocity_b,
             omega_b: aux.omega_earth_b,
@@ -243,7 +250,7 @@ fn bench_plane_aero(c: &mut Criterion) {
             surface_rad: world.actuators().surface_deflections_rad(),
         };
         let mut registers = model.registers();
-        c.bench_function(&format!("model: aero (plane, {name})"), |b| {
+        c.bench_function(&format!("model: aero ({name})"), |b| {
             b.iter(|| {
                 let air = aero::air_data(&input.v_air_b);
                 aero::forces_in(model, black_box(&input), air, &mut registers)

@@ -4,7 +4,10 @@
 //! it, and AB2 without them, as `sixdof fly` of an `integrator = "ab2"` scenario runs it;
 //! and the plane (UMN Ultra Stick) in cruise with its aerodynamics in the derivative form
 //! and written as functions (tests/data/airframes/plane_functions_aero.toml), sensors off,
-//! as `sixdof fly` runs it: the cost of the function form.
+//! as `sixdof fly` runs it: the cost of the function form; the business jet (Stengel's
+//! AeroModelMach as functions) in cruise, and NASA's F-16 as imported from DAVE-ML
+//! (airframes/f16.toml: aerodynamics and mass, no engine yet), from level flight at
+//! 10,013 ft and 565.7 ft/s, put back there every 10,000 steps (40 s).
 //!
 //! Run: `cargo bench --bench step`. JSBSim's c172p costs about 7 us per step on this
 //! machine (tests/data/oracles/README.md, speed anchor).
@@ -49,6 +52,25 @@ fn bench_step(c: &mut Criterion) {
             |b| b.iter(|| world.step(black_box(&channels), true)),
         );
     }
+    let (mut world, channels) = trimmed_world("bizjet", Some(98.5), "");
+    world.set_sensors_enabled(false);
+    c.bench_function(
+        "rk4 step, bizjet AeroModelMach functions + jet + US-1976, sensors off",
+        |b| b.iter(|| world.step(black_box(&channels), true)),
+    );
+    let mut world = common::f16_world();
+    let none = [0.0; 16];
+    c.bench_function(
+        "rk4 step, f16 imported DAVE-ML aero (18 tables) + WGS-84 rotating, sensors off",
+        |b| {
+            b.iter(|| {
+                world.step(black_box(&none), true);
+                if world.steps() >= 10_000 || world.stop().is_some() {
+                    world.reset();
+                }
+            })
+        },
+    );
 }
 
 /// A hovering quad's step. Open loop the hover is only neutrally stable: after ~50 s the

@@ -65,3 +65,15 @@ fn trimmed(mut world: World, airspeed: Option<f64>) -> (World, [f64; 16]) {
     world.settle_effectors(&t.channels, true);
     (world, t.channels)
 }
+
+/// NASA's F-16 as imported (airframes/f16.toml: aerodynamics and mass, no engine yet) in
+/// level flight at NESC case 11's condition (10,013 ft over KFFA, 565.7 ft/s, heading 45
+/// deg) over the rotating WGS-84 Earth; untrimmed (it has no controls yet).
+pub fn f16_world() -> World {
+    let text = "airframe = \"airframes/f16.toml\"\nduration_s = 1.0\ndt_s = 0.004\n[initial]\nlat_deg = 36.01916667\nlon_deg = -75.67444444\nalt_m = 3052.0\nairspeed_mps = 172.42\nalpha_deg = 2.65\neuler_deg = [0.0, 2.65, 45.0]\n[environment.earth]\nmodel = \"wgs84\"\n";
+    let s = Scenario::from_toml("<bench>", text, Path::new(env!("CARGO_MANIFEST_DIR")))
+        .expect("f16 bench scenario");
+    let mut world = s.world();
+    world.set_sensors_enabled(false);
+    world
+}

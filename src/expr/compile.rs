@@ -342,6 +342,9 @@ impl Gen<'_> {
             | Op::Mul { d, .. }
             | Op::Div { d, .. }
             | Op::MulAdd { d, .. }
+            | Op::MulAddK { d, .. }
+            | Op::MulK { d, .. }
+            | Op::AddK { d, .. }
             | Op::MulSub { d, .. }
             | Op::Neg { d, .. }
             | Op::Binary { d, .. }
@@ -378,6 +381,17 @@ impl Gen<'_> {
                     self.binary(Binary::Mul, square, a)
                 }
             }
+            // a constant factor or term goes into the instruction (both commute exactly)
+            (Value::Constant(k), Value::Slot(a)) | (Value::Slot(a), Value::Constant(k))
+                if f == Binary::Mul || f == Binary::Add =>
+            {
+                let d = self.fresh();
+                self.push(if f == Binary::Mul {
+                    Op::MulK { d, k, a }
+                } else {
+                    Op::AddK { d, a, k }
+                })
+            }
             (a, b) => {
                 let (a, b) = (self.slot(a), self.slot(b));
                 let d = self.fresh();
@@ -400,13 +414,24 @@ impl Gen<'_> {
             let p = self.binary(Binary::Mul, b, c);
             return self.binary(f, a, p);
         }
-        let (a, b, c) = (self.slot(a), self.slot(b), self.slot(c));
+        let a = self.slot(a);
         let d = self.fresh();
-        self.push(if subtract {
-            Op::MulSub { d, a, b, c }
-        } else {
-            Op::MulAdd { d, a, b, c }
-        })
+        // a constant factor into the instruction (the product commutes exactly); a - k x
+        // is a + (-k) x exactly
+        match (b, c) {
+            (Value::Constant(k), Value::Slot(c)) | (Value::Slot(c), Value::Constant(k)) => {
+                let k = if subtract { -k } else { k };
+                self.push(Op::MulAddK { d, a, k, c })
+            }
+            (b, c) => {
+                let (b, c) = (self.slot(b), self.slot(c));
+                self.push(if subtract {
+                    Op::MulSub { d, a, b, c }
+                } else {
+                    Op::MulAdd { d, a, b, c }
+                })
+            }
+        }
     }
 
     fn expr(&mut self, e: &Expr) -> Result<Value, ExprError> {

@@ -61,6 +61,25 @@ pub(crate) enum Op {
         b: u32,
         c: u32,
     },
+    /// `r[d] = r[a] + k * r[c]`: a term with its constant factor in the instruction.
+    MulAddK {
+        d: u32,
+        a: u32,
+        k: f64,
+        c: u32,
+    },
+    /// `r[d] = k * r[a]`.
+    MulK {
+        d: u32,
+        k: f64,
+        a: u32,
+    },
+    /// `r[d] = r[a] + k`.
+    AddK {
+        d: u32,
+        a: u32,
+        k: f64,
+    },
     /// `r[d] = r[a] - r[b] * r[c]`.
     MulSub {
         d: u32,
@@ -108,6 +127,8 @@ impl Op {
             | Op::Div { a, b, .. }
             | Op::Binary { a, b, .. } => [Some(a), Some(b), None],
             Op::MulAdd { a, b, c, .. } | Op::MulSub { a, b, c, .. } => [Some(a), Some(b), Some(c)],
+            Op::MulAddK { a, c, .. } => [Some(a), Some(c), None],
+            Op::MulK { a, .. } | Op::AddK { a, .. } => [Some(a), None, None],
             Op::Select { c, a, b, .. } => [Some(c), Some(a), Some(b)],
             Op::Neg { a, .. } | Op::Unary { a, .. } => [Some(a), None, None],
             Op::Table { .. } => [None; 3],
@@ -175,6 +196,7 @@ impl Program {
     /// written). No allocation.
     pub fn run(&self, r: &mut [f64]) {
         assert!(r.len() >= self.slots, "a register file of this program");
+        let r = &mut r[..self.slots];
         for op in &self.ops {
             let (d, value) = match *op {
                 Op::Add { d, a, b } => (d, r[a as usize] + r[b as usize]),
@@ -182,6 +204,9 @@ impl Program {
                 Op::Mul { d, a, b } => (d, r[a as usize] * r[b as usize]),
                 Op::Div { d, a, b } => (d, r[a as usize] / r[b as usize]),
                 Op::MulAdd { d, a, b, c } => (d, r[a as usize] + r[b as usize] * r[c as usize]),
+                Op::MulAddK { d, a, k, c } => (d, r[a as usize] + k * r[c as usize]),
+                Op::MulK { d, k, a } => (d, k * r[a as usize]),
+                Op::AddK { d, a, k } => (d, r[a as usize] + k),
                 Op::MulSub { d, a, b, c } => (d, r[a as usize] - r[b as usize] * r[c as usize]),
                 Op::Neg { d, a } => (d, -r[a as usize]),
                 Op::Binary { f, d, a, b } => (d, binary(f, r[a as usize], r[b as usize])),
