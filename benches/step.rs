@@ -42,35 +42,43 @@ fn bench_step(c: &mut Criterion) {
         ("derivative", None),
         ("function", Some(plane_functions_text())),
     ] {
-        let (mut world, channels) = match &text {
+        let (world, channels) = match &text {
             None => trimmed_world("plane", Some(17.0), ""),
             Some(t) => trimmed_world_of("plane_functions", t, Some(17.0)),
         };
-        world.set_sensors_enabled(false);
-        c.bench_function(
-            &format!("rk4 step, plane {name} model + US-1976, sensors off"),
-            |b| b.iter(|| world.step(black_box(&channels), true)),
-        );
+        let name = format!("rk4 step, plane {name} model + US-1976, sensors off");
+        bench_flight(c, &name, world, &channels);
     }
-    let (mut world, channels) = trimmed_world("bizjet", Some(98.5), "");
-    world.set_sensors_enabled(false);
-    c.bench_function(
+    let (world, channels) = trimmed_world("bizjet", Some(98.5), "");
+    bench_flight(
+        c,
         "rk4 step, bizjet AeroModelMach functions + jet + US-1976, sensors off",
-        |b| b.iter(|| world.step(black_box(&channels), true)),
+        world,
+        &channels,
     );
-    let mut world = common::f16_world();
-    let none = [0.0; 16];
-    c.bench_function(
+    bench_flight(
+        c,
         "rk4 step, f16 imported DAVE-ML aero (18 tables) + WGS-84 rotating, sensors off",
-        |b| {
-            b.iter(|| {
-                world.step(black_box(&none), true);
-                if world.steps() >= 10_000 || world.stop().is_some() {
-                    world.reset();
-                }
-            })
-        },
+        common::f16_world(),
+        &[0.0; 16],
     );
+}
+
+/// A fixed wing's step from its start, sensors off (as `sixdof fly`): open loop it drifts
+/// from its trim (the bizjet's spiral diverges, the F-16 is untrimmed), so it is put back at
+/// its start every 10,000 steps (40 s) or when it stops, so that every measured step is one
+/// of flight.
+fn bench_flight(c: &mut Criterion, name: &str, mut world: World, channels: &ChannelCommands) {
+    world.set_sensors_enabled(false);
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            world.step(black_box(channels), true);
+            if world.steps() >= 10_000 || world.stop().is_some() {
+                world.reset();
+                world.settle_effectors(channels, true);
+            }
+        })
+    });
 }
 
 /// A hovering quad's step. Open loop the hover is only neutrally stable: after ~50 s the
