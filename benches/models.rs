@@ -84,17 +84,7 @@ fn bench_models(c: &mut Criterion) {
     });
 
     let model = vehicle.aero.as_ref().expect("cessna172 has aero");
-    let aero_input = AeroInput {
-        v_air_b: aux.air_velocity_b,
-        omega_b: aux.omega_earth_b,
-        alpha_dot_rps: 0.0,
-        density_kgpm3: aux.air.density_kgpm3,
-        speed_of_sound_mps: aux.air.speed_of_sound_mps,
-        deflections: world.actuators().deflections(),
-        altitude_m: alt,
-        channels: &[],
-        surface_rad: world.actuators().surface_deflections_rad(),
-    };
+    let aero_input = aero_input_of(&world);
     c.bench_function("model: aero (cessna172)", |b| {
         b.iter(|| aero::forces(model, black_box(&aero_input)))
     });
@@ -214,6 +204,22 @@ fn bench_models(c: &mut Criterion) {
     });
 }
 
+/// The aerodynamic model's input at `world`'s current state.
+fn aero_input_of(world: &World) -> AeroInput<'_> {
+    let aux = world.evaluate_auxiliary();
+    AeroInput {
+        v_air_b: aux.air_velocity_b,
+        omega_b: aux.omega_earth_b,
+        alpha_dot_rps: 0.0,
+        density_kgpm3: aux.air.density_kgpm3,
+        speed_of_sound_mps: aux.air.speed_of_sound_mps,
+        deflections: world.actuators().deflections(),
+        altitude_m: aux.geodetic.alt_m,
+        channels: &[],
+        surface_rad: world.actuators().surface_deflections_rad(),
+    }
+}
+
 /// The plane's aerodynamics at its trimmed cruise, in the derivative form and written as
 /// functions (tests/data/airframes/plane_functions_aero.toml), the business jet's
 /// AeroModelMach functions at its cruise and the imported F-16's (airframes/f16.toml) at
@@ -236,19 +242,8 @@ fn bench_plane_aero(c: &mut Criterion) {
         ),
         ("f16, imported DAVE-ML functions", common::f16_world()),
     ] {
-        let aux = world.evaluate_auxiliary();
         let model = world.vehicle().aero.as_ref().expect("aero");
-        let input = AeroInput {
-            v_air_b: aux.air_velocity_b,
-            omega_b: aux.omega_earth_b,
-            alpha_dot_rps: 0.0,
-            density_kgpm3: aux.air.density_kgpm3,
-            speed_of_sound_mps: aux.air.speed_of_sound_mps,
-            deflections: world.actuators().deflections(),
-            altitude_m: aux.geodetic.alt_m,
-            channels: &[],
-            surface_rad: world.actuators().surface_deflections_rad(),
-        };
+        let input = aero_input_of(&world);
         let mut registers = model.registers();
         c.bench_function(&format!("model: aero ({name})"), |b| {
             b.iter(|| {
