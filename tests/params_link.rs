@@ -4,14 +4,16 @@
 //! parameter is measured in what PX4 would receive (HIL_SENSOR, HIL_GPS, the ground truth
 //! HIL_STATE_QUATERNION), not read back from where it is stored.
 //!
-//! Instances 90 + k, used by no other test.
+//! Each test takes its own instance from `common::ports`.
 
 mod common;
 
+use common::ports;
 use common::px4::{FakePx4, actuators, ground_truth_request, last_ground_truth};
 use mavlink::dialects::common::{HIL_SENSOR_DATA, MavMessage, MavParamType, PARAM_SET_DATA};
 use sixdof::link::codec::{self, CodecCounters, Encoder};
 use sixdof::link::{self, PlantHandle, RunConfig, Speed};
+use sixdof::sim::params::{Kind, PARAMS};
 use std::net::{SocketAddr, UdpSocket};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -182,8 +184,9 @@ fn wind_set_live_gives_the_wind_triangle_and_shows_in_the_log() {
     std::fs::write(&world, PLANE_AIRBORNE).unwrap();
     let log = dir.join("log.csv");
     let mut gcs = Gcs::bind();
+    let instance = ports::instance();
     let plant = link::spawn(RunConfig {
-        instance: 90,
+        instance,
         airframe: "plane".into(),
         world: Some(world),
         gcs: Some(gcs.addr()),
@@ -211,8 +214,8 @@ fn wind_set_live_gives_the_wind_triangle_and_shows_in_the_log() {
     let truth = last_ground_truth(&before).expect("HIL_STATE_QUATERNION");
     assert!((truth.true_airspeed as f64 / 100.0 - 17.0).abs() < 0.02);
 
-    gcs.set_ok(id(90), "SIM_WIND_DIR", 0.0);
-    gcs.set_ok(id(90), "SIM_WIND_SPD", 8.0);
+    gcs.set_ok(id(instance), "SIM_WIND_DIR", 0.0);
+    gcs.set_ok(id(instance), "SIM_WIND_SPD", 8.0);
     let (after, dp_after) = run(&mut px4, 250);
     let truth = last_ground_truth(&after).unwrap();
     let tas = truth.true_airspeed as f64 / 100.0;
@@ -257,20 +260,21 @@ fn wind_set_live_gives_the_wind_triangle_and_shows_in_the_log() {
 #[test]
 fn gps_disable_stops_hil_gps_and_enable_resumes_it_within_one_period() {
     let mut gcs = Gcs::bind();
-    let plant = start(91, "quadx", None, &gcs);
+    let instance = ports::instance();
+    let plant = start(instance, "quadx", None, &gcs);
     let mut px4 = FakePx4::connect(plant.endpoints.px4_local);
     let mut others = Vec::new();
     for _ in 0..100 {
         step(&mut px4, 0.0, false, &mut others);
     }
     assert!(gps_fixes(&others) >= 3, "GPS before");
-    gcs.set_ok(id(91), "SIM_GPS_DISABLE", 1.0);
+    gcs.set_ok(id(instance), "SIM_GPS_DISABLE", 1.0);
     others.clear();
     for _ in 0..250 {
         step(&mut px4, 0.0, false, &mut others);
     }
     assert_eq!(gps_fixes(&others), 0, "no HIL_GPS while disabled");
-    gcs.set_ok(id(91), "SIM_GPS_DISABLE", 0.0);
+    gcs.set_ok(id(instance), "SIM_GPS_DISABLE", 0.0);
     let mut steps_to_fix = None;
     for k in 1..=50 {
         others.clear();
@@ -296,7 +300,8 @@ fn gps_disable_stops_hil_gps_and_enable_resumes_it_within_one_period() {
 #[test]
 fn biases_offsets_drift_and_disabled_sensors_show_in_hil_sensor() {
     let mut gcs = Gcs::bind();
-    let plant = start(92, "quadx", None, &gcs);
+    let instance = ports::instance();
+    let plant = start(instance, "quadx", None, &gcs);
     let mut px4 = FakePx4::connect(plant.endpoints.px4_local);
     let mut others = Vec::new();
     let mut second = |px4: &mut FakePx4| -> Vec<HIL_SENSOR_DATA> {
@@ -318,9 +323,9 @@ fn biases_offsets_drift_and_disabled_sensors_show_in_hil_sensor() {
     };
     let _settle = second(&mut px4);
     let (ax0, gz0, my0) = means(&second(&mut px4));
-    gcs.set_ok(id(92), "SIM_ACC_BIAS_X", 0.5);
-    gcs.set_ok(id(92), "SIM_GYR_BIAS_Z", 0.02);
-    gcs.set_ok(id(92), "SIM_MAG_OFS_Y", 100.0);
+    gcs.set_ok(id(instance), "SIM_ACC_BIAS_X", 0.5);
+    gcs.set_ok(id(instance), "SIM_GYR_BIAS_Z", 0.02);
+    gcs.set_ok(id(instance), "SIM_MAG_OFS_Y", 100.0);
     let (ax1, gz1, my1) = means(&second(&mut px4));
     assert!((ax1 - ax0 - 0.5).abs() < 0.005, "accel x {ax0} -> {ax1}");
     assert!((gz1 - gz0 - 0.02).abs() < 0.001, "gyro z {gz0} -> {gz1}");
@@ -329,7 +334,7 @@ fn biases_offsets_drift_and_disabled_sensors_show_in_hil_sensor() {
         "mag y {my0} -> {my1} gauss"
     );
 
-    gcs.set_ok(id(92), "SIM_BARO_DRIFT", 1.0);
+    gcs.set_ok(id(instance), "SIM_BARO_DRIFT", 1.0);
     let mut baro = Vec::new();
     for _ in 0..2 {
         for s in second(&mut px4) {
@@ -352,16 +357,16 @@ fn biases_offsets_drift_and_disabled_sensors_show_in_hil_sensor() {
         my1 - my0
     );
 
-    gcs.set_ok(id(92), "SIM_BARO_DISABLE", 1.0);
-    gcs.set_ok(id(92), "SIM_MAG_DISABLE", 1.0);
+    gcs.set_ok(id(instance), "SIM_BARO_DISABLE", 1.0);
+    gcs.set_ok(id(instance), "SIM_MAG_DISABLE", 1.0);
     let quiet = second(&mut px4);
     assert!(
         quiet
             .iter()
             .all(|s| s.fields_updated.bits() & (BARO_BITS | MAG_BITS) == 0)
     );
-    gcs.set_ok(id(92), "SIM_BARO_DISABLE", 0.0);
-    gcs.set_ok(id(92), "SIM_MAG_DISABLE", 0.0);
+    gcs.set_ok(id(instance), "SIM_BARO_DISABLE", 0.0);
+    gcs.set_ok(id(instance), "SIM_MAG_DISABLE", 0.0);
     let back = second(&mut px4);
     let has = |bits: u32| {
         back.iter()
@@ -383,7 +388,8 @@ fn a_blocked_pitot_freezes_the_differential_pressure() {
     let world = dir.join("plane.toml");
     std::fs::write(&world, PLANE_AIRBORNE).unwrap();
     let mut gcs = Gcs::bind();
-    let plant = start(93, "plane", Some(world), &gcs);
+    let instance = ports::instance();
+    let plant = start(instance, "plane", Some(world), &gcs);
     let mut px4 = FakePx4::connect(plant.endpoints.px4_local);
     px4.send(&ground_truth_request());
     let mut others = Vec::new();
@@ -394,8 +400,8 @@ fn a_blocked_pitot_freezes_the_differential_pressure() {
             last_dp = s.diff_pressure;
         }
     }
-    gcs.set_ok(id(93), "SIM_ARSPD_FAIL", 1.0);
-    gcs.set_ok(id(93), "SIM_WIND_SPD", 8.0);
+    gcs.set_ok(id(instance), "SIM_ARSPD_FAIL", 1.0);
+    gcs.set_ok(id(instance), "SIM_WIND_SPD", 8.0);
     others.clear();
     let mut samples = 0;
     for _ in 0..250 {
@@ -417,8 +423,9 @@ fn a_blocked_pitot_freezes_the_differential_pressure() {
 #[test]
 fn out_of_range_and_unknown_parameters_are_refused_with_a_statustext() {
     let mut gcs = Gcs::bind();
-    let plant = start(94, "quadx", None, &gcs);
-    let answer = gcs.set(id(94), "SIM_WIND_TURB", 9.0);
+    let instance = ports::instance();
+    let plant = start(instance, "quadx", None, &gcs);
+    let answer = gcs.set(id(instance), "SIM_WIND_TURB", 9.0);
     let text = answer.iter().find_map(|m| match m {
         MavMessage::STATUSTEXT(t) => Some(t.text.to_str().unwrap_or("").to_string()),
         _ => None,
@@ -436,7 +443,7 @@ fn out_of_range_and_unknown_parameters_are_refused_with_a_statustext() {
     gcs.encoder.encode(
         &MavMessage::PARAM_SET(PARAM_SET_DATA {
             param_value: 1.0,
-            target_system: id(94),
+            target_system: id(instance),
             target_component: 1,
             param_id: "SIM_NOT_A_PARAM".into(),
             param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
@@ -453,6 +460,127 @@ fn out_of_range_and_unknown_parameters_are_refused_with_a_statustext() {
     assert_eq!((stats.params.sets, stats.params.refused), (2, 2));
 }
 
+/// The STATUSTEXTs of an answer that name `name`.
+fn refusals(answer: &[MavMessage], name: &str) -> usize {
+    answer
+        .iter()
+        .filter(|m| {
+            matches!(m, MavMessage::STATUSTEXT(t)
+            if t.severity == mavlink::dialects::common::MavSeverity::MAV_SEVERITY_ERROR
+                && t.text.to_str().unwrap_or("").contains(name))
+        })
+        .count()
+}
+
+/// The value of the PARAM_VALUE for `name` in an answer, as bits (NaN compares too).
+fn echoed_bits(answer: &[MavMessage], name: &str) -> Option<u32> {
+    answer.iter().rev().find_map(|m| match m {
+        MavMessage::PARAM_VALUE(v) if v.param_id.to_str().unwrap_or("") == name => {
+            Some(v.param_value.to_bits())
+        }
+        _ => None,
+    })
+}
+
+/// Every real-valued parameter of the registry over a real socket. NaN, +inf and -inf
+/// are refused: a STATUSTEXT (severity error) that names the parameter, and a PARAM_VALUE
+/// echoing the value in force, bit for bit the one set before (a quarter of the way into
+/// its range, so that "unchanged" is not the default 0). Subnormal REAL32 values (the
+/// smallest, 1.4e-45, and the largest, 1.2e-38, of either sign) are finite numbers like any
+/// other: taken and echoed bit for bit where the range holds them (every positive one:
+/// every range starts at or below 0), refused as out of range where it does not (the
+/// negative ones below a minimum of 0); a subnormal SIM_SPEEDUP paces the plant at a step
+/// a second and does not stop it answering. Then PX4 connects and the plant, with the
+/// subnormals in force, sends it nothing that is not finite.
+#[test]
+fn non_finite_values_are_refused_and_subnormal_ones_taken_in_range_over_mavlink() {
+    let instance = ports::instance();
+    let mut gcs = Gcs::bind();
+    let plant = start(instance, "quadx", None, &gcs);
+    let real: Vec<_> = PARAMS.iter().filter(|s| s.kind == Kind::Real).collect();
+    assert!(real.len() >= 10, "the registry's real-valued parameters");
+    let tiny = f32::from_bits(1);
+    let largest_subnormal = f32::from_bits(0x007F_FFFF);
+    assert!(tiny.is_subnormal() && largest_subnormal.is_subnormal());
+    let (mut sets, mut refused, mut taken_negative) = (0, 0, 0);
+    for spec in &real {
+        let name = spec.name;
+        let before = (spec.min + 0.25 * (spec.max - spec.min)) as f32;
+        gcs.set_ok(id(instance), name, before);
+        sets += 1;
+        for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+            let answer = gcs.set(id(instance), name, bad);
+            sets += 1;
+            refused += 1;
+            assert_eq!(refusals(&answer, name), 1, "{name} = {bad}: {answer:?}");
+            assert_eq!(
+                echoed_bits(&answer, name),
+                Some(before.to_bits()),
+                "{name} = {bad}: the value in force, unchanged: {answer:?}"
+            );
+        }
+        let mut in_force = before;
+        for sub in [tiny, -tiny, largest_subnormal, -largest_subnormal] {
+            let v = f64::from(sub);
+            let in_range = v >= spec.min && v <= spec.max;
+            let answer = gcs.set(id(instance), name, sub);
+            sets += 1;
+            if in_range {
+                assert_eq!(refusals(&answer, name), 0, "{name} = {sub:e}: {answer:?}");
+                in_force = sub;
+                taken_negative += usize::from(sub < 0.0);
+            } else {
+                assert_eq!(refusals(&answer, name), 1, "{name} = {sub:e}: {answer:?}");
+                refused += 1;
+            }
+            assert_eq!(
+                echoed_bits(&answer, name),
+                Some(in_force.to_bits()),
+                "{name} = {sub:e} (in range: {in_range}): {answer:?}"
+            );
+        }
+    }
+    assert!(
+        taken_negative > 0 && taken_negative < 2 * real.len(),
+        "some ranges hold the negative subnormals, some do not"
+    );
+    eprintln!(
+        "{} real-valued parameters: {sets} PARAM_SETs, {refused} refused (NaN, +-inf, \
+         negative subnormals below 0), {taken_negative} negative subnormals taken",
+        real.len()
+    );
+
+    // PX4 connects with every parameter at a subnormal but the pace (1.2e-38 x real time
+    // is a step a second): 1 s of lockstep, all finite
+    gcs.set_ok(id(instance), "SIM_SPEEDUP", 0.0);
+    sets += 1;
+    let mut px4 = FakePx4::connect(plant.endpoints.px4_local);
+    let mut others = Vec::new();
+    for _ in 0..250 {
+        let s = step(&mut px4, 0.0, false, &mut others);
+        let fields = [
+            s.xacc,
+            s.yacc,
+            s.zacc,
+            s.xgyro,
+            s.ygyro,
+            s.zgyro,
+            s.xmag,
+            s.ymag,
+            s.zmag,
+            s.abs_pressure,
+            s.diff_pressure,
+            s.pressure_alt,
+            s.temperature,
+        ];
+        assert!(fields.iter().all(|f| f.is_finite()), "{s:?}");
+    }
+    assert!(gps_fixes(&others) > 0);
+    let stats = plant.stop().unwrap();
+    assert_eq!((stats.params.sets, stats.params.refused), (sets, refused));
+    assert_eq!(stats.px4().counters.non_finite_outputs, 0);
+}
+
 /// The ground station beside the ArduPilot JSON link (`--link ardupilot-json --gcs`): the
 /// plant's telemetry arrives (HEARTBEAT of system 200 + instance, a fixed wing), a wind set
 /// with PARAM_SET shows in the next JSON replies as the plane's pitot airspeed (at rest on
@@ -464,7 +592,7 @@ fn a_ground_station_beside_the_ardupilot_link_sets_the_wind_and_cannot_fly() {
     use sixdof::link::LinkKind;
     use sixdof::link::ardupilot::ServoPacket;
 
-    let instance = 95;
+    let instance = ports::instance();
     let mut gcs = Gcs::bind();
     let plant = link::spawn(RunConfig {
         instance,
