@@ -647,6 +647,37 @@ mod tests {
         assert_eq!(run(&c, &[x]), vec![x * x, x * x * x, x.powf(0.5)]);
     }
 
+    /// A sum or difference with a product on either side is one instruction rounded as
+    /// written (the product, then the sum), so it equals the same arithmetic in Rust
+    /// exactly; subtraction keeps its order whichever side the product is on.
+    #[test]
+    fn sums_and_differences_of_products_keep_their_order() {
+        let c = compiled(
+            &["x", "y", "z"],
+            &[
+                ("a", "z + x * y"),
+                ("b", "x * y + z"),
+                ("c", "z - x * y"),
+                ("d", "x * y - z"),
+                ("e", "z - 3 * y"),
+                ("f", "3 * y - z"),
+            ],
+            &["a", "b", "c", "d", "e", "f"],
+        );
+        let (x, y, z) = (0.7f64, -1.3f64, 0.25f64);
+        assert_eq!(
+            run(&c, &[x, y, z]),
+            vec![
+                z + x * y,
+                x * y + z,
+                z - x * y,
+                x * y - z,
+                z - 3.0 * y,
+                3.0 * y - z
+            ]
+        );
+    }
+
     #[test]
     fn piecewise_selects_and_a_nan_condition_is_nan() {
         let c = compiled(&["x"], &[("y", "if(x < 0, -x, x) + if(1, 0, 5)")], &["y"]);
