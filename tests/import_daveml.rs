@@ -244,3 +244,109 @@ fn a_failing_check_case_fails_the_import() {
         "{err}"
     );
 }
+
+/// A model whose six coefficients are its inputs, declared in the units the F-16 does not
+/// use: altitude in ft, dynamic pressure in lbf/ft^2, airspeed in m/s, the angles in rad
+/// and the pitch rate in deg/s.
+fn units_model() -> String {
+    let input = |name: &str, id: &str, units: &str| {
+        format!("<variableDef name=\"{name}\" varID=\"{id}\" units=\"{units}\"><isInput/></variableDef>\n")
+    };
+    let output = |name: &str, id: &str, of: &str| {
+        format!("<variableDef name=\"{name}\" varID=\"{id}\" units=\"nd\"><calculation><math><ci>{of}</ci></math></calculation><isOutput/></variableDef>\n")
+    };
+    let constant = |name: &str, id: &str, units: &str, v: f64| {
+        format!("<variableDef name=\"{name}\" varID=\"{id}\" units=\"{units}\" initialValue=\"{v}\"/>\n")
+    };
+    [
+        "<?xml version=\"1.0\"?>\n<DAVEfunc xmlns=\"http://daveml.org/2010/DAVEML\">\n<fileHeader name=\"units\"/>\n".to_string(),
+        input("altitudeMSL", "h", "ft"),
+        input("dynamicPressure", "qbar", "lbf_ft2"),
+        input("trueAirspeed", "vt", "m_s"),
+        input("angleOfAttack", "alpha", "rad"),
+        input("bodyAngularRate_Pitch", "q", "deg_s"),
+        input("angleOfSideslip", "beta", "rad"),
+        constant("referenceWingArea", "sref", "ft2", 100.0),
+        constant("referenceWingSpan", "bspan", "ft", 20.0),
+        constant("referenceWingChord", "cbar", "ft", 5.0),
+        output("aeroBodyForceCoefficient_X", "cx", "h"),
+        output("aeroBodyForceCoefficient_Y", "cy", "qbar"),
+        output("aeroBodyForceCoefficient_Z", "cz", "vt"),
+        output("aeroBodyMomentCoefficient_Roll", "cl", "alpha"),
+        output("aeroBodyMomentCoefficient_Pitch", "cm", "q"),
+        output("aeroBodyMomentCoefficient_Yaw", "cn", "beta"),
+        "</DAVEfunc>\n".to_string(),
+    ]
+    .concat()
+}
+
+/// Each flight input is converted once, from sixdof's SI variable to the unit the file
+/// declares, whichever of the units the importer accepts it declares: flown through sixdof's
+/// aero model at 3000 m, 60 m/s, rho 1 kg/m^3, alpha 0.1 rad, beta 0.05 rad, q 0.2 rad/s, the
+/// coefficients give back 3000 / 0.3048 ft, 1800 Pa / 47.880259 Pa per lbf/ft^2 (1 lbf =
+/// 0.45359237 kg x 9.80665 m/s^2, 1 ft = 0.3048 m: NIST SP 811), 60 m/s, the angles in rad
+/// and q in deg/s, to 1e-12 relative (the conversion's rounding).
+#[test]
+fn inputs_in_other_units_are_converted_from_si_at_the_import() {
+    let dir = scratch("units");
+    let (aero_file, mass_file) = (dir.join("units_aero.dml"), dir.join("units_mass.dml"));
+    std::fs::write(&aero_file, units_model()).unwrap();
+    std::fs::write(
+        &mass_file,
+        "<?xml version=\"1.0\"?>\n<DAVEfunc xmlns=\"http://daveml.org/2010/DAVEML\">\n<fileHeader name=\"mass\"/>\n<variableDef name=\"totalMass\" varID=\"m\" units=\"slug\" initialValue=\"10\"><isOutput/></variableDef>\n<variableDef name=\"bodyMomentOfInertia_Roll\" varID=\"ixx\" units=\"slugft2\" initialValue=\"100\"><isOutput/></variableDef>\n<variableDef name=\"bodyMomentOfInertia_Pitch\" varID=\"iyy\" units=\"slugft2\" initialValue=\"200\"><isOutput/></variableDef>\n<variableDef name=\"bodyMomentOfInertia_Yaw\" varID=\"izz\" units=\"slugft2\" initialValue=\"250\"><isOutput/></variableDef>\n</DAVEfunc>\n",
+    )
+    .unwrap();
+    let out = dir.join("units.toml");
+    let run = Command::new(env!("CARGO_BIN_EXE_sixdof"))
+        .args(["import", "daveml"])
+        .arg(&aero_file)
+        .arg(&mass_file)
+        .args(["--name", "units", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs sixdof");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let vehicle = sixdof::airframe::resolve(out.to_str().unwrap(), std::path::Path::new("."))
+        .expect("the imported airframe loads");
+    std::fs::remove_dir_all(&dir).ok();
+    let model = vehicle.aero.as_ref().expect("aero");
+    let (h, vt, rho, alpha, beta, q) = (3000.0, 60.0, 1.0, 0.1_f64, 0.05_f64, 0.2_f64);
+    let out = aero::forces(
+        model,
+        &AeroInput {
+            v_air_b: Vec3::new(
+                alpha.cos() * beta.cos(),
+                beta.sin(),
+                alpha.sin() * beta.cos(),
+            ) * vt,
+            omega_b: Vec3::new(0.0, q, 0.0),
+            alpha_dot_rps: 0.0,
+            density_kgpm3: rho,
+            speed_of_sound_mps: 340.0,
+            deflections: Deflections::default(),
+            altitude_m: h,
+            channels: &[],
+            surface_rad: &[],
+        },
+    );
+    let qbar = 0.5 * rho * vt * vt;
+    let qs = qbar * model.s_ref_m2();
+    let (ft, lbf) = (0.3048, 0.45359237 * 9.80665);
+    for (what, got, expected) in [
+        ("altitude, ft", out.force_b.x / qs, h / ft),
+        ("dynamic pressure, lbf/ft^2", out.force_b.y / qs, qbar / (lbf / (ft * ft))),
+        ("true airspeed, m/s", out.force_b.z / qs, vt),
+        ("angle of attack, rad", out.croll, alpha),
+        ("pitch rate, deg/s", out.cm, q.to_degrees()),
+        ("angle of sideslip, rad", out.cn, beta),
+    ] {
+        assert!(
+            (got - expected).abs() <= 1e-12 * expected.abs(),
+            "{what}: the model read {got}, expected {expected}"
+        );
+    }
+}
