@@ -34,8 +34,10 @@
 //!   of a datagram, [`CodecCounters::truncated`]).
 //!
 //! v2 payloads with trailing zero bytes cut off are zero-filled by the crate's decoder, as
-//! the spec requires. Signatures are skipped, not verified (PX4's simulator link does not
-//! sign). Sender system and component ids are not checked (PX4 does not check them either).
+//! the spec requires. Signatures are skipped here, not verified (PX4's simulator link does
+//! not sign); the ground-station link checks them on the whole frame
+//! ([`decode_datagram_frames`]) in `super::signing`. Sender system and component ids are
+//! not checked (PX4 does not check them either).
 
 use mavlink::dialects::common::{
     COMMAND_ACK_DATA, COMMAND_INT_DATA, COMMAND_LONG_DATA, HEARTBEAT_DATA,
@@ -66,7 +68,7 @@ const V1_HEADER: usize = 5;
 /// v2 signature length.
 const SIGNATURE: usize = 13;
 /// v2 incompatibility flag: the frame is signed.
-const IFLAG_SIGNED: u8 = 0x01;
+pub const IFLAG_SIGNED: u8 = 0x01;
 /// The longest frame: v2, 255 payload bytes, signed.
 pub const MAX_FRAME_LEN: usize = 1 + V2_HEADER + 255 + 2 + SIGNATURE;
 
@@ -349,10 +351,21 @@ fn count(c: &mut CodecCounters, error: FrameError, skip: usize) {
 
 /// Decode every frame of one datagram; a frame cut off at its end counts as truncated.
 /// Frames do not continue across datagrams (each UDP datagram stands alone).
+#[inline]
 pub fn decode_datagram(
     data: &[u8],
     counters: &mut CodecCounters,
     mut on_message: impl FnMut(MavHeader, MavMessage),
+) {
+    decode_datagram_frames(data, counters, |h, m, _| on_message(h, m));
+}
+
+/// [`decode_datagram`], handing over each message's whole frame too (start byte to
+/// signature), for the signature check of the ground-station link.
+pub fn decode_datagram_frames(
+    data: &[u8],
+    counters: &mut CodecCounters,
+    mut on_message: impl FnMut(MavHeader, MavMessage, &[u8]),
 ) {
     counters.datagrams += 1;
     let mut at = 0;
@@ -365,7 +378,7 @@ pub fn decode_datagram(
                 ..
             } => {
                 counters.frames += 1;
-                on_message(header, message);
+                on_message(header, message, &data[at..at + len]);
                 at += len;
             }
             Parsed::Skip { error, skip } => {
@@ -458,13 +471,21 @@ impl Encoder {
     /// Append the v2 frame of `message` to `out`; returns its length. The frame is the
     /// crate's (`MAVLinkV2MessageRaw::serialize_message`): no flags, the payload as the
     /// dialect serialises it for v2 (trailing zeros trimmed), the [`crc16`].
+    #[inline]
     pub fn encode(&mut self, message: &MavMessage, out: &mut Vec<u8>) -> usize {
+        self.encode_with_flags(message, 0, out)
+    }
+
+    /// [`Encoder::encode`] with the incompatibility flags `incompat` in the header (and so
+    /// in the CRC): [`IFLAG_SIGNED`] for a frame whose signature block follows.
+    #[inline(always)]
+    pub fn encode_with_flags(&mut self, message: &MavMessage, incompat: u8, out: &mut Vec<u8>) -> usize {
         let start = out.len();
         let id = message.message_id().to_le_bytes();
         out.extend_from_slice(&[
             STX_V2,
             0, // payload length, below
-            0, // incompatibility flags
+            incompat,
             0, // compatibility flags
             self.sequence,
             self.system_id,
