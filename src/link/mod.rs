@@ -111,6 +111,7 @@
 //! | [`codec`] | MAVLink frames in and out: framing, CRC, decoding, counting bad input |
 //! | [`gcs`] | the ground-station view and the manual (MANUAL_CONTROL) mapping, pure |
 //! | [`params`] | the MAVLink parameter protocol for the simulation parameters, pure |
+//! | [`signing`] | MAVLink 2 signing on the ground-station link: the key file, signatures, replay protection, the binding policy |
 //! | [`registry`] | the list of protocols: `--link` names, statistics and start-up generated from it |
 //! | [`transport`] | the sockets, thin: bytes in and out, blocking on the autopilot's |
 //!
@@ -131,6 +132,7 @@ pub mod plant;
 pub mod protocol;
 pub mod px4;
 pub mod registry;
+pub mod signing;
 pub mod transport;
 
 pub use ardupilot::{ArduPilotLink, ArduPilotStats};
