@@ -179,6 +179,13 @@ struct RunArgs {
     /// udp:127.0.0.1:14550).
     #[arg(long, value_parser = sixdof::link::parse_gcs)]
     gcs: Option<std::net::SocketAddr>,
+    /// MAVLink 2 signing on the --gcs link: a key file (64 hex digits, or a passphrase as
+    /// MAVProxy's `signing setup` takes), readable by its owner only.
+    #[arg(long, value_name = "FILE")]
+    gcs_key: Option<PathBuf>,
+    /// Accept a keyless --gcs link off the loopback address 127.0.0.1 / ::1.
+    #[arg(long)]
+    gcs_insecure: bool,
     /// Write a CSV log (50 rows per simulated second; a new file per PX4 session).
     #[arg(long)]
     log: Option<PathBuf>,
@@ -204,6 +211,8 @@ impl RunArgs {
             world: self.world,
             seed: self.seed,
             gcs: self.gcs,
+            gcs_key: self.gcs_key,
+            gcs_insecure: self.gcs_insecure,
             log: self.log,
             bind: self.bind,
             lockstep_timeout: std::time::Duration::from_millis(self.lockstep_timeout_ms),

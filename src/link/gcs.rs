@@ -17,6 +17,9 @@
 //! bit set, "not breached", as ArduPilot sends it, so a GCS says no "fence breach"). The
 //! plant's system id is `200 + instance` (PX4's own vehicle is `1 + instance`), component 1.
 //!
+//! SETUP_SIGNING is never acted on (counted, said once): the plant's signing key comes only
+//! from `--gcs-key FILE` ([`super::signing`]).
+//!
 //! Flying from the GCS. With no autopilot connected, the plant free-runs in real time and a
 //! GCS can fly it open loop: `COMMAND_LONG` MAV_CMD_COMPONENT_ARM_DISARM (400, param1 1/0)
 //! arms and disarms, `MANUAL_CONTROL` moves the channels (addressed to the plant's system id
@@ -240,6 +243,8 @@ pub struct GcsCounters {
     pub commands: u64,
     /// Messages for another system, or of a kind the plant does not handle.
     pub ignored: u64,
+    /// SETUP_SIGNING messages, never acted on.
+    pub setup_signing: u64,
 }
 
 /// Link health the GCS reports in SYS_STATUS.
@@ -400,6 +405,15 @@ impl Gcs {
                     _ => MavResult::MAV_RESULT_UNSUPPORTED,
                 };
                 out.push(super::codec::command_ack(header, c, result));
+            }
+            MavMessage::SETUP_SIGNING(_) => {
+                if self.counters.setup_signing == 0 {
+                    tracing::warn!(
+                        "SETUP_SIGNING from the ground station ignored: the plant's signing \
+                         key is set only with --gcs-key FILE (docs/security.md)"
+                    );
+                }
+                self.counters.setup_signing += 1;
             }
             _ => self.counters.ignored += 1,
         }

@@ -16,9 +16,14 @@
 //! manual control only while the protocol allows it (PX4 with no autopilot connected;
 //! never on the ArduPilot link, where ArduPilot flies).
 //!
+//! With a key (`--gcs-key`), every frame sent to the GCS is signed and every frame received
+//! is checked before the GCS view or the parameter protocol sees it ([`super::signing`]):
+//! one that is not signed with the key is dropped and counted (the status line, SYS_STATUS's
+//! `errors_comm`), and said on stderr once per source.
+//!
 //! May use: [`crate::sim`] (the world), the link's parts ([`super::protocol`],
-//! [`super::plant`], [`super::gcs`], [`super::params`], [`super::codec`]) and the
-//! protocols' statistics types; does no physics.
+//! [`super::plant`], [`super::gcs`], [`super::params`], [`super::codec`],
+//! [`super::signing`]) and the protocols' statistics types; does no physics.
 
 use super::RunConfig;
 use super::ardupilot::ArduPilotStats;
@@ -29,6 +34,7 @@ use super::plant::{ControlCounters, DEFAULT_LOCKSTEP_TIMEOUT, Plant, Speed, pace
 use super::protocol::{Datagrams, Protocol};
 use super::px4::Px4Stats;
 use super::registry::AutopilotStats;
+use super::signing::{self, Key, Signer, SigningCounters, Verdict, Verifier};
 use crate::sim::World;
 use mavlink::dialects::common::MavMessage;
 use std::io;
@@ -49,6 +55,8 @@ pub struct HostConfig {
     pub status_period: Option<Duration>,
     /// Wall time a lockstep protocol waits for the autopilot before stepping anyway.
     pub lockstep_timeout: Duration,
+    /// The ground-station link's signing key; None: unsigned.
+    pub gcs_key: Option<Key>,
 }
 
 impl Default for HostConfig {
@@ -59,12 +67,13 @@ impl Default for HostConfig {
             log_rate_hz: 50.0,
             status_period: Some(Duration::from_secs(1)),
             lockstep_timeout: DEFAULT_LOCKSTEP_TIMEOUT,
+            gcs_key: None,
         }
     }
 }
 
 impl HostConfig {
-    /// The host settings of a run.
+    /// The host settings of a run, but the key (read from the `--gcs-key` file at start-up).
     pub fn of(cfg: &RunConfig) -> HostConfig {
         HostConfig {
             gcs_system_id: cfg.gcs.map(|_| gcs::system_id(cfg.instance)),
@@ -72,6 +81,7 @@ impl HostConfig {
             log_rate_hz: cfg.log_rate_hz,
             status_period: cfg.status_line.then_some(Duration::from_secs(1)),
             lockstep_timeout: cfg.lockstep_timeout,
+            gcs_key: None,
         }
     }
 }
@@ -138,6 +148,8 @@ pub struct LinkStats {
     /// The parameter protocol on the GCS link.
     pub params: ParamCounters,
     pub gcs_codec: CodecCounters,
+    /// The signature check of the GCS link (all zero without a key).
+    pub gcs_signing: SigningCounters,
     /// Steps taken with no autopilot driving (GCS free-run).
     pub free_run_steps: u64,
     /// The protocol's own figures.
@@ -163,24 +175,50 @@ impl LinkStats {
 }
 
 /// The ground-station side: the view, the parameter protocol, the decoder's and encoder's
-/// state, and a reused message buffer.
+/// state, the signing, and a reused message buffer.
 struct GcsLink {
     gcs: Gcs,
     params: ParamCounters,
     codec: CodecCounters,
     encoder: Encoder,
+    /// With a key: the signer of what is sent, the check of what arrives.
+    signing: Option<(Signer, Verifier)>,
     messages: Vec<MavMessage>,
 }
 
 impl GcsLink {
-    /// Encode the queued messages into `out`, one datagram each.
+    /// Encode the queued messages into `out`, one datagram each, signed with a key.
     fn flush(&mut self, out: &mut Datagrams) {
+        if self.messages.is_empty() {
+            return;
+        }
+        let wall = match self.signing {
+            Some(_) => signing::wall_timestamp(),
+            None => 0,
+        };
         for m in &self.messages {
-            out.push(None, |b| {
-                self.encoder.encode(m, b);
+            out.push(None, |b| match &mut self.signing {
+                Some((signer, _)) => {
+                    signer.encode(&mut self.encoder, m, b, wall);
+                }
+                None => {
+                    self.encoder.encode(m, b);
+                }
             });
         }
         self.messages.clear();
+    }
+
+    /// Frames dropped: the decoder's and the signature check's.
+    fn errors(&self) -> u64 {
+        self.codec.errors() + self.signing_counters().dropped()
+    }
+
+    fn signing_counters(&self) -> SigningCounters {
+        self.signing
+            .as_ref()
+            .map(|(_, v)| v.counters)
+            .unwrap_or_default()
     }
 }
 
@@ -215,6 +253,10 @@ impl<P: Hosted> Host<P> {
             params: ParamCounters::default(),
             codec: CodecCounters::default(),
             encoder: Encoder::new(id, 1),
+            signing: cfg
+                .gcs_key
+                .clone()
+                .map(|k| (Signer::new(k.clone(), signing::LINK_ID), Verifier::new(k))),
             messages: Vec::with_capacity(64),
         });
         let plant = Plant::new(
@@ -296,15 +338,27 @@ impl<P: Hosted> Host<P> {
         self.seen = now_seen;
     }
 
-    /// One datagram from the ground station.
-    pub fn gcs_receive(&mut self, now: Duration, bytes: &[u8], out: &mut Outbox) {
+    /// One datagram from the ground station at `peer`.
+    pub fn gcs_receive(&mut self, now: Duration, bytes: &[u8], peer: SocketAddr, out: &mut Outbox) {
         let flying = !self.protocol.manual_control();
         let Some(link) = &mut self.gcs else {
             return;
         };
         let world = self.plant.world_mut();
         let id = link.gcs.system_id();
-        codec::decode_datagram(bytes, &mut link.codec, |h, m| {
+        // the plant's clock for a new stream's window: the wall clock, or the last sent
+        let local = match &link.signing {
+            Some((signer, _)) => signing::wall_timestamp().max(signer.last()),
+            None => 0,
+        };
+        codec::decode_datagram_frames(bytes, &mut link.codec, |h, m, frame| {
+            if let Some((_, check)) = &mut link.signing {
+                let verdict = check.check(frame, local);
+                if verdict != Verdict::Accepted {
+                    check.report(peer, verdict);
+                    return;
+                }
+            }
             if !params::on_message(world, id, &m, &mut link.params, &mut link.messages) {
                 link.gcs.on_message(now, &h, &m, flying, &mut link.messages);
             }
@@ -352,7 +406,7 @@ impl<P: Hosted> Host<P> {
         let mut health = self.protocol.health();
         if let Some(g) = &mut self.gcs {
             health.frames += g.codec.frames;
-            health.errors += g.codec.errors();
+            health.errors += g.errors();
             g.gcs
                 .telemetry(now, self.plant.world(), armed, health, &mut g.messages);
             g.flush(&mut out.gcs);
@@ -407,6 +461,11 @@ impl<P: Hosted> Host<P> {
                 .unwrap_or_default(),
             params: self.gcs.as_ref().map(|g| g.params).unwrap_or_default(),
             gcs_codec: self.gcs.as_ref().map(|g| g.codec).unwrap_or_default(),
+            gcs_signing: self
+                .gcs
+                .as_ref()
+                .map(|g| g.signing_counters())
+                .unwrap_or_default(),
             free_run_steps: self.free_run_steps,
             autopilot: P::gathered(self.protocol.stats()),
         }
@@ -423,7 +482,18 @@ impl<P: Hosted> Host<P> {
             _ => status.who.as_str(),
         };
         let gcs = match &self.gcs {
-            Some(g) => format!(" | drops gcs {}", g.codec.errors()),
+            Some(g) if g.signing.is_some() => {
+                let c = g.signing_counters();
+                format!(
+                    " | drops gcs {} (unsigned {}, bad signature {}, replayed {}, stale {})",
+                    g.errors(),
+                    c.unsigned,
+                    c.bad_signature,
+                    c.replayed,
+                    c.stale + c.too_many_streams
+                )
+            }
+            Some(g) => format!(" | drops gcs {}", g.errors()),
             None => String::new(),
         };
         let last_param = match world.param_changes().last() {

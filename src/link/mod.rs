@@ -11,7 +11,8 @@
 //! ```text
 //! sixdof run [--airframe NAME|FILE] [--instance N] [--link px4-tcp|px4-udp|ardupilot-json]
 //!            [--speed FACTOR|max] [--home LAT,LON,ALT_M] [--world FILE] [--seed N] [--gcs ADDR]
-//!            [--log FILE.csv] [--bind IP] [--lockstep-timeout-ms MS] [--quiet]
+//!            [--gcs-key FILE | --gcs-insecure] [--log FILE.csv] [--bind IP]
+//!            [--lockstep-timeout-ms MS] [--quiet]
 //! ```
 //!
 //! Bare `sixdof` is `sixdof run` with the defaults: the built-in `quadx` airframe, on the
@@ -28,6 +29,8 @@
 //! | `--world` | none | a world file: the environment (wind, ...) and parameters, and where and how the vehicle starts (in the air too) when it has an `[initial]` (else at `--home`); a scenario file works too; see below |
 //! | `--seed` | 0 | seed of the sensor noise and turbulence (default: the world file's `[environment] seed`, else 0) |
 //! | `--gcs` | none | `udp:HOST:PORT` (or `HOST:PORT`; UDP only: `tcp:` and other schemes are refused with these forms): the plant as a MAVLink system of its own (id 200 + N), e.g. `udp:127.0.0.1:14551` for QGroundControl or MAVProxy: telemetry and the simulation parameters ([`params`], docs/params.md) on every link; with no PX4 connected, MANUAL_CONTROL and arming fly it ([`gcs`]). With `ardupilot-json` ArduPilot flies: manual control and arming are refused, and the ground station that flies the vehicle connects to ArduPilot's own ports |
+//! | `--gcs-key` | none | a key file for MAVLink 2 signing on the `--gcs` link ([`signing`], docs/security.md): 64 hex digits (the 32-byte key) or a passphrase (its SHA-256, as MAVProxy's `signing setup` derives it); refused when others than its owner have any permission on it. Every message sent to the GCS is then signed, and only messages signed with the key are acted on; the rest are dropped and counted (status line), and said on stderr once per source |
+//! | `--gcs-insecure` | off | accept the risk of a keyless `--gcs` link on an address that is not the loopback address 127.0.0.1 or ::1 (a LAN address, 0.0.0.0, 127.0.0.2, ... in `--bind` or `--gcs`), which is refused at start-up otherwise (exit 2) |
 //! | `--log` | none | CSV log (the columns of `sixdof fly`) at 50 rows per simulated second; a new file per autopilot session (`log.csv`, `log-2.csv`, ...) |
 //! | `--bind` | `127.0.0.1` | the address the plant binds (loopback unless told otherwise) |
 //! | `--lockstep-timeout-ms` | 100 | step anyway after this much wall time without HIL_ACTUATOR_CONTROLS (PX4 links; ArduPilot's lockstep never steps without a frame) |
@@ -176,6 +179,10 @@ pub struct RunConfig {
     /// Seed of the noise and turbulence; None: the world file's `environment.seed`, or 0.
     pub seed: Option<u64>,
     pub gcs: Option<SocketAddr>,
+    /// `--gcs-key`: the file of the ground-station link's signing key ([`signing`]).
+    pub gcs_key: Option<PathBuf>,
+    /// `--gcs-insecure`: a keyless ground-station link off the loopback address is accepted.
+    pub gcs_insecure: bool,
     pub log: Option<PathBuf>,
     pub bind: IpAddr,
     pub lockstep_timeout: Duration,
@@ -196,6 +203,8 @@ impl Default for RunConfig {
             world: None,
             seed: None,
             gcs: None,
+            gcs_key: None,
+            gcs_insecure: false,
             log: None,
             bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
             lockstep_timeout: plant::DEFAULT_LOCKSTEP_TIMEOUT,
@@ -567,9 +576,60 @@ pub(crate) fn start_with<P: Hosted + Send + 'static, L: Launch>(
     how: L,
 ) -> Result<L::Output, RunError> {
     note_scenario_keys(cfg);
+    let gcs_key = gcs_key(cfg)?;
     let sockets = transport::bind(cfg.link, cfg.bind, cfg.instance, cfg.gcs)?;
-    let host = Host::new(world, protocol, &HostConfig::of(cfg), Duration::ZERO)?;
+    let host_cfg = HostConfig {
+        gcs_key,
+        ..HostConfig::of(cfg)
+    };
+    let host = Host::new(world, protocol, &host_cfg, Duration::ZERO)?;
     how.launch(cfg, host, sockets)
+}
+
+/// The ground-station link's key (`--gcs-key`, read now), after the binding policy
+/// ([`signing::check_exposure`]): a keyless link off the loopback address needs
+/// `--gcs-insecure`. Both options, or either without `--gcs`, are refused.
+fn gcs_key(cfg: &RunConfig) -> Result<Option<signing::Key>, ConfigError> {
+    let refuse = |key: &str, message: String| ConfigError {
+        file: "<command line>".into(),
+        line: 0,
+        column: 0,
+        key: key.into(),
+        message,
+    };
+    let Some(remote) = cfg.gcs else {
+        return match (&cfg.gcs_key, cfg.gcs_insecure) {
+            (None, false) => Ok(None),
+            (Some(_), _) => Err(refuse(
+                "--gcs-key",
+                "signs the ground-station link: give --gcs too".into(),
+            )),
+            (None, true) => Err(refuse(
+                "--gcs-insecure",
+                "is about the ground-station link: give --gcs too".into(),
+            )),
+        };
+    };
+    if cfg.gcs_key.is_some() && cfg.gcs_insecure {
+        return Err(refuse(
+            "--gcs-insecure",
+            "and --gcs-key say opposite things (a key makes the link secure): give one".into(),
+        ));
+    }
+    let key = cfg.gcs_key.as_deref().map(signing::Key::read).transpose()?;
+    let local = transport::gcs_local_ip(cfg.bind, remote);
+    signing::check_exposure(local, remote, key.is_some(), cfg.gcs_insecure)
+        .map_err(|m| refuse("--gcs", m))?;
+    if cfg.gcs_insecure {
+        tracing::warn!(
+            "--gcs-insecure: the ground-station link on {local} acts on unsigned messages from \
+             whoever reaches it"
+        );
+    }
+    if key.is_some() {
+        tracing::info!("ground-station link signed (MAVLink 2 signing, --gcs-key)");
+    }
+    Ok(key)
 }
 
 struct OnItsThread;

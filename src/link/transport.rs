@@ -15,8 +15,9 @@
 //! * UDP server (`ardupilot-json`, ArduPilot's `--model JSON`): one socket on
 //!   `BIND:9002+10N`; each reply goes to the source of the datagram it answers.
 //!
-//! The ground station (any link): one UDP socket on `BIND:0`, telemetry to the `--gcs`
-//! address, messages accepted from any sender.
+//! The ground station (any link): one UDP socket on `BIND:0` (`[::1]:0` or `[::]:0` for an
+//! IPv6 ground station, [`gcs_local_ip`]), telemetry to the `--gcs` address, messages taken
+//! from any sender (with `--gcs-key`, the host acts only on those signed with the key).
 //!
 //! One thread serves the autopilot on a blocking socket, so that a lockstep cycle is one
 //! read and one write system call; the physics step happens inline, between them (it
@@ -139,12 +140,7 @@ pub fn bind(
     };
     let gcs = match gcs {
         Some(remote) => {
-            let local_ip = if remote.is_ipv6() && bind_ip.is_ipv4() {
-                IpAddr::V6(std::net::Ipv6Addr::UNSPECIFIED)
-            } else {
-                bind_ip
-            };
-            let s = std::net::UdpSocket::bind((local_ip, 0))?;
+            let s = std::net::UdpSocket::bind((gcs_local_ip(bind_ip, remote), 0))?;
             s.set_nonblocking(true)?;
             Some((s, remote))
         }
@@ -164,6 +160,20 @@ pub fn bind(
         gcs,
         endpoints,
     })
+}
+
+/// The address the ground-station socket binds to talk to `remote`: `bind_ip`, or for an
+/// IPv6 ground station with an IPv4 `bind_ip` its IPv6 counterpart: ::1 for 127.0.0.1,
+/// else the unspecified address `::` (every interface).
+pub fn gcs_local_ip(bind_ip: IpAddr, remote: SocketAddr) -> IpAddr {
+    match bind_ip {
+        IpAddr::V4(ip) if remote.is_ipv6() => IpAddr::V6(if ip == Ipv4Addr::LOCALHOST {
+            std::net::Ipv6Addr::LOCALHOST
+        } else {
+            std::net::Ipv6Addr::UNSPECIFIED
+        }),
+        _ => bind_ip,
+    }
 }
 
 /// A bind error of the autopilot socket that says which protocol, address and port, and,
@@ -362,10 +372,11 @@ fn is_timeout(e: &io::Error) -> bool {
     )
 }
 
-/// The ground station's reading thread: every datagram into `queue` until `done`.
+/// The ground station's reading thread: every datagram and its source into `queue` until
+/// `done`.
 fn gcs_reader(
     socket: UdpSocket,
-    queue: mpsc::SyncSender<Vec<u8>>,
+    queue: mpsc::SyncSender<(Vec<u8>, SocketAddr)>,
     done: Arc<AtomicBool>,
 ) -> io::Result<std::thread::JoinHandle<()>> {
     socket.set_read_timeout(Some(MAX_WAIT))?;
@@ -375,10 +386,10 @@ fn gcs_reader(
             let mut buf = vec![0u8; 65536];
             while !done.load(Ordering::Relaxed) {
                 match socket.recv_from(&mut buf) {
-                    Ok((n, _peer)) => {
+                    Ok((n, peer)) => {
                         // a full queue drops the datagram, as a full socket buffer would
                         if let Err(mpsc::TrySendError::Disconnected(_)) =
-                            queue.try_send(buf[..n].to_vec())
+                            queue.try_send((buf[..n].to_vec(), peer))
                         {
                             break;
                         }
@@ -494,8 +505,8 @@ pub fn serve<P: Hosted>(
         }
         if let Some((_, _, queue)) = &gcs {
             let now = t0.elapsed();
-            while let Ok(d) = queue.try_recv() {
-                host.gcs_receive(now, &d, &mut out);
+            while let Ok((d, peer)) = queue.try_recv() {
+                host.gcs_receive(now, &d, peer, &mut out);
             }
         }
 
