@@ -485,12 +485,14 @@ impl<P: Hosted> Host<P> {
             Some(g) if g.signing.is_some() => {
                 let c = g.signing_counters();
                 format!(
-                    " | drops gcs {} (unsigned {}, bad signature {}, replayed {}, stale {})",
+                    " | drops gcs {} (unsigned {}, bad signature {}, replayed {}, stale {}) \
+                     | signed accepted {}",
                     g.errors(),
                     c.unsigned,
                     c.bad_signature,
                     c.replayed,
-                    c.stale + c.too_many_streams
+                    c.stale + c.too_many_streams,
+                    c.accepted
                 )
             }
             Some(g) => format!(" | drops gcs {}", g.errors()),
