@@ -479,7 +479,12 @@ impl Encoder {
     /// [`Encoder::encode`] with the incompatibility flags `incompat` in the header (and so
     /// in the CRC): [`IFLAG_SIGNED`] for a frame whose signature block follows.
     #[inline(always)]
-    pub fn encode_with_flags(&mut self, message: &MavMessage, incompat: u8, out: &mut Vec<u8>) -> usize {
+    pub fn encode_with_flags(
+        &mut self,
+        message: &MavMessage,
+        incompat: u8,
+        out: &mut Vec<u8>,
+    ) -> usize {
         let start = out.len();
         let id = message.message_id().to_le_bytes();
         out.extend_from_slice(&[

@@ -118,9 +118,11 @@ impl Key {
     pub fn parse(text: &str) -> Result<Key, String> {
         let t = text.trim();
         if t.is_empty() {
-            return Err("the key file is empty: give 64 hex digits (the 32-byte key) or a \
+            return Err(
+                "the key file is empty: give 64 hex digits (the 32-byte key) or a \
                         passphrase"
-                .into());
+                    .into(),
+            );
         }
         if t.len() == 64 && t.bytes().all(|b| b.is_ascii_hexdigit()) {
             let mut k = [0u8; 32];
@@ -167,8 +169,8 @@ impl Key {
         #[cfg(not(unix))]
         let _ = meta;
         let bytes = std::fs::read(path).map_err(unreadable)?;
-        let text = String::from_utf8(bytes)
-            .map_err(|_| refuse(format!("'{file}' is not UTF-8 text")))?;
+        let text =
+            String::from_utf8(bytes).map_err(|_| refuse(format!("'{file}' is not UTF-8 text")))?;
         let key = Key::parse(&text).map_err(|e| refuse(format!("'{file}': {e}")))?;
         let t = text.trim();
         let hex = t.len() == 64 && t.bytes().all(|b| b.is_ascii_hexdigit());
@@ -488,7 +490,10 @@ mod tests {
         let abc = Key::from_passphrase("abc");
         let hex = "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad";
         assert_eq!(Key::parse(hex), Ok(abc.clone()));
-        assert_eq!(Key::parse(&format!("  {}\n", hex.to_uppercase())), Ok(abc.clone()));
+        assert_eq!(
+            Key::parse(&format!("  {}\n", hex.to_uppercase())),
+            Ok(abc.clone())
+        );
         assert_eq!(Key::parse("\n abc \t\n"), Ok(abc.clone()));
         // 63 digits: a passphrase
         assert_eq!(Key::parse(&hex[1..]), Ok(Key::from_passphrase(&hex[1..])));
@@ -523,7 +528,10 @@ mod tests {
         let f = signed(&mut s, 7.0, 10_000_000);
         assert_eq!(f[2], codec::IFLAG_SIGNED);
         assert!(matches!(codec::parse(&f), codec::Parsed::Frame { len, .. } if len == f.len()));
-        assert_eq!(Verifier::new(key()).check(&f, 10_000_000), Verdict::Accepted);
+        assert_eq!(
+            Verifier::new(key()).check(&f, 10_000_000),
+            Verdict::Accepted
+        );
         for bit in 0..f.len() * 8 {
             let mut g = f.clone();
             g[bit / 8] ^= 1 << (bit % 8);
@@ -547,10 +555,18 @@ mod tests {
         let first = signed(&mut gcs, 1.0, local);
         assert_eq!(v.check(&first, local), Verdict::Accepted);
         assert_eq!(v.check(&first, local), Verdict::Replayed);
-        let forged = signed(&mut Signer::new(Key::from_passphrase("x"), 0), 2.0, local + 9);
+        let forged = signed(
+            &mut Signer::new(Key::from_passphrase("x"), 0),
+            2.0,
+            local + 9,
+        );
         assert_eq!(v.check(&forged, local), Verdict::BadSignature);
         let second = signed(&mut gcs, 2.0, local);
-        assert_eq!(v.check(&second, local), Verdict::Accepted, "the forgery moved nothing");
+        assert_eq!(
+            v.check(&second, local),
+            Verdict::Accepted,
+            "the forgery moved nothing"
+        );
         assert_eq!(v.check(&first, local), Verdict::Replayed);
         let mut late = Signer::new(key(), 1); // another link id: a new stream
         let behind = signed(&mut late, 3.0, local - NEW_STREAM_WINDOW - 1);
@@ -598,7 +614,10 @@ mod tests {
         ] {
             let ip: IpAddr = local.parse().unwrap();
             let e = check_exposure(ip, gcs(remote), false, false).unwrap_err();
-            assert!(e.contains("--gcs-key") && e.contains("--gcs-insecure"), "{e}");
+            assert!(
+                e.contains("--gcs-key") && e.contains("--gcs-insecure"),
+                "{e}"
+            );
             assert!(check_exposure(ip, gcs(remote), true, false).is_ok());
             assert!(check_exposure(ip, gcs(remote), false, true).is_ok());
         }
