@@ -12,12 +12,14 @@ digits) in FILE; this script listens on P as a ground station (system 255, compo
 
 * sign: print, one per line in hex, the frames pymavlink's `sign_packet` makes of a
   PARAM_SET (SIM_WIND_SPD 7, to system 200) and a COMMAND_LONG (arm, trailing zeros trimmed)
-  at sequence 0 and 1 with that key, link id and first timestamp; the plant's frames are
-  compared with them byte for byte.
+  with that key and link id, both at sequence 0 (pack() does not count it), the first at
+  the timestamp given, the second one tick later; the plant's frames are compared with
+  them byte for byte.
 * params: signed (`setup_signing`), read SIM_WIND_SPD and set it (4.5, then 6.25 with the
-  frame kept, then 5.5); then unsigned (`disable_signing`) and with the wrong key, a
-  PARAM_SET of 9 and a PARAM_REQUEST_READ each, and the kept signed PARAM_SET of 6.25
-  replayed; none may be answered, and the value read back signed must still be 5.5.
+  frame kept, then 5.5); then a PARAM_SET of 9 and a PARAM_REQUEST_READ unsigned, the same
+  signed with the wrong key, and the kept signed PARAM_SET of 6.25 replayed, all written
+  while the connection checks nothing (an answer to any would be seen): none may be
+  answered, and the value read back signed after each kind must still be 5.5.
 * verify: COUNT plant messages whose signatures pymavlink's `check_signature` accepts (its
   replay check included: each stream's timestamps must increase), none rejected; a signed
   PARAM_REQUEST_LIST every 0.25 s makes the plant talk faster than its telemetry alone.
@@ -164,20 +166,30 @@ def cmd_params(args):
             f"signed PARAM_SET {NAME} 6.25 echoed (the frame kept for the replay)")
     c.check(set_(5.5, args.timeout) == 5.5, f"signed PARAM_SET {NAME} 5.5 echoed")
 
-    quiet = args.refused_wait
-    conn.disable_signing()
-    c.check(set_(9.0, quiet) is None, "unsigned PARAM_SET 9 not answered")
-    c.check(read(quiet) is None, "unsigned PARAM_REQUEST_READ not answered")
-    conn.setup_signing(wrong, sign_outgoing=True)
-    c.check(set_(9.0, quiet) is None, "PARAM_SET 9 signed with another key not answered")
-    c.check(read(quiet) is None, "PARAM_REQUEST_READ signed with another key not answered")
-    conn.setup_signing(key, sign_outgoing=True)
-    drain(conn)
-    conn.write(kept)
-    replay = answer(conn, lambda m: named(m) and m.param_value == 6.25, quiet)
-    c.check(replay is None, "the kept signed PARAM_SET 6.25 replayed: not answered")
-    v = read(args.timeout)
-    c.check(v == 5.5, f"{NAME} read back signed: {v} (5.5: nothing refused changed it)")
+    # The refused frames are written raw while the connection itself checks nothing, so
+    # that an answer to any of them would be seen; after each kind, the value is read back
+    # signed.
+    def refused(frames, what):
+        conn.disable_signing()
+        for frame, wanted in frames:
+            drain(conn)
+            conn.write(frame)
+            got = answer(conn, wanted, args.refused_wait)
+            c.check(got is None, f"{what}: {'not answered' if got is None else got}")
+        conn.setup_signing(key, sign_outgoing=True)
+        v = read(args.timeout)
+        c.check(v == 5.5, f"{NAME} read back signed after {what}: {v} (5.5, unchanged)")
+        return v
+
+    def set_and_read(m):
+        return [
+            (m.param_set_encode(sysid, 1, NAME.encode(), 9.0, REAL32).pack(m), named),
+            (m.param_request_read_encode(sysid, 1, NAME.encode(), -1).pack(m), named),
+        ]
+
+    refused(set_and_read(encoder(None)), "unsigned PARAM_SET 9 and PARAM_REQUEST_READ")
+    refused(set_and_read(encoder(wrong)), "PARAM_SET 9 and PARAM_REQUEST_READ with another key")
+    v = refused([(kept, named)], "the kept signed PARAM_SET 6.25 replayed")
     return c.result({"unsigned_sent": 2, "bad_signature_sent": 2, "replayed_sent": 1,
                      "value": v})
 
