@@ -158,27 +158,22 @@ fn pymavlink_lists_reads_sets_and_is_refused_parameters() {
 /// answers on its GCS link, to MAVProxy.
 #[test]
 fn mavproxy_shows_the_plants_mode_no_fence_breach_and_whole_statustexts() {
-    use common::child_io::{lines_for, lines_of, mavproxy, wait_for_line};
+    use common::child_io::{lines_for, lines_of, mavproxy, sixdof_run, wait_for_line};
     use mavlink::dialects::common::{MavMessage, MavParamType, PARAM_SET_DATA};
     let Some(python) = python_with_mavproxy() else {
         return;
     };
     let port = free_udp_port();
     let instance = instance();
-    let mut plant = KillOnDrop {
-        child: Command::new(env!("CARGO_BIN_EXE_sixdof"))
-            .args(["run", "--airframe", "plane", "--quiet"])
-            .args(["--instance", &instance.to_string()])
-            .args(["--gcs", &format!("udp:127.0.0.1:{port}")])
-            .env("NO_COLOR", "1")
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("start sixdof run"),
-        name: "sixdof run",
-    };
-    let plant_lines = lines_of(plant.child.stderr.take().unwrap());
+    let (plant, plant_lines) = sixdof_run(&[
+        "--airframe",
+        "plane",
+        "--quiet",
+        "--instance",
+        &instance.to_string(),
+        "--gcs",
+        &format!("udp:127.0.0.1:{port}"),
+    ]);
     let mut plant_seen = String::new();
     assert!(
         wait_for_line(

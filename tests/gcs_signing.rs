@@ -12,7 +12,7 @@
 
 mod common;
 
-use common::child_io::{lines_for, lines_of, mavproxy, wait_for_line};
+use common::child_io::{lines_for, lines_of, mavproxy, sixdof_run as plant, wait_for_line};
 use common::ports::{free_udp_port, instance};
 use common::{KillOnDrop, python_with};
 use sixdof::link::codec::Encoder;
@@ -50,24 +50,6 @@ fn key_file(dir: &Path, text: &str, mode: u32) -> PathBuf {
     std::fs::write(&path, text).expect("key file");
     std::fs::set_permissions(&path, std::fs::Permissions::from_mode(mode)).expect("chmod");
     path
-}
-
-/// `sixdof run` with `args`, its stderr (the status line, the warnings) line by line.
-fn plant(args: &[&str]) -> (KillOnDrop, Receiver<String>) {
-    let mut child = KillOnDrop {
-        child: Command::new(env!("CARGO_BIN_EXE_sixdof"))
-            .arg("run")
-            .args(args)
-            .env("NO_COLOR", "1")
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("start sixdof run"),
-        name: "sixdof run",
-    };
-    let lines = lines_of(child.child.stderr.take().unwrap());
-    (child, lines)
 }
 
 /// A keyed plant sending its GCS telemetry to 127.0.0.1:`port`, with no autopilot.

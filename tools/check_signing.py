@@ -106,11 +106,18 @@ def cmd_sign(args):
     return 0
 
 
-def connect(port, timeout):
-    """The ground-station connection on `port` and the plant's HEARTBEAT (None: not heard)."""
-    conn = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255,
+def connect(args):
+    """The ground-station connection on `args.port` and the plant's HEARTBEAT, then signing
+    with `args.key` (no `allow_unsigned_callback`: unsigned messages are refused); None for
+    the HEARTBEAT when none came (said)."""
+    conn = mavutil.mavlink_connection(f"udpin:127.0.0.1:{args.port}", source_system=255,
                                       source_component=190)
-    return conn, conn.wait_heartbeat(timeout=timeout)
+    hb = conn.wait_heartbeat(timeout=args.timeout)
+    if hb is None:
+        print("check_signing: no HEARTBEAT from the plant")
+    else:
+        conn.setup_signing(bytes.fromhex(args.key), sign_outgoing=True)
+    return conn, hb
 
 
 def drain(conn):
@@ -132,13 +139,11 @@ def answer(conn, pred, timeout):
 
 def cmd_params(args):
     key, wrong = bytes.fromhex(args.key), bytes.fromhex(args.wrong_key)
-    conn, hb = connect(args.port, args.timeout)
+    conn, hb = connect(args)
     if hb is None:
-        print("check_signing: no HEARTBEAT from the plant")
         return 2
     c = Checks()
     # a HEARTBEAT that arrived before signing was set up is not checked: take a new one
-    conn.setup_signing(key, sign_outgoing=True)
     hb = conn.recv_match(type="HEARTBEAT", blocking=True, timeout=args.timeout)
     c.check(hb is not None and hb.get_signed(), "the plant's HEARTBEAT is signed with the key")
     sysid = hb.get_srcSystem() if hb is not None else 200
@@ -195,13 +200,10 @@ def cmd_params(args):
 
 
 def cmd_verify(args):
-    key = bytes.fromhex(args.key)
-    conn, hb = connect(args.port, args.timeout)
+    conn, hb = connect(args)
     if hb is None:
-        print("check_signing: no HEARTBEAT from the plant")
         return 2
     c = Checks()
-    conn.setup_signing(key, sign_outgoing=True)  # no allow_unsigned_callback: unsigned refused
     s = conn.mav.signing
     good0, bad0, rejected0 = s.goodsig_count, s.badsig_count, s.reject_count
     kinds, first, last, plant = {}, None, None, None
@@ -299,12 +301,10 @@ def forgery(kind, rng, signed, replays, sysid):
 
 def cmd_fuzz(args):
     key = bytes.fromhex(args.key)
-    conn, hb = connect(args.port, args.timeout)
+    conn, hb = connect(args)
     if hb is None:
-        print("check_signing: no HEARTBEAT from the plant")
         return 2
     c = Checks()
-    conn.setup_signing(key, sign_outgoing=True)
     sysid = hb.get_srcSystem()
     plant = next(iter(conn.clients))  # the address the plant sends from
     rng = random.Random(args.seed)

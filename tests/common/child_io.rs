@@ -1,7 +1,7 @@
 //! A child process's output as the tests read it, line by line while it runs: the lines of
 //! a pipe on a channel ([`lines_of`]), waiting for a line that says something
-//! ([`wait_for_line`]), the lines of a while ([`lines_for`]); and MAVProxy started as a user
-//! starts it ([`mavproxy`]).
+//! ([`wait_for_line`]), the lines of a while ([`lines_for`]); `sixdof run` with its stderr
+//! read so ([`sixdof_run`]), and MAVProxy started as a user starts it ([`mavproxy`]).
 
 use std::io::{BufRead, BufReader};
 use std::path::Path;
@@ -57,6 +57,25 @@ pub fn lines_for(rx: &mpsc::Receiver<String>, wait: Duration) -> Vec<String> {
         }
     }
     lines
+}
+
+/// `sixdof run ARGS` (no colours), killed when dropped, and the lines of its stderr (the
+/// start-up log, the status line, the warnings) as it writes them.
+pub fn sixdof_run(args: &[&str]) -> (super::KillOnDrop, mpsc::Receiver<String>) {
+    let mut child = super::KillOnDrop {
+        child: Command::new(env!("CARGO_BIN_EXE_sixdof"))
+            .arg("run")
+            .args(args)
+            .env("NO_COLOR", "1")
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start sixdof run"),
+        name: "sixdof run",
+    };
+    let lines = lines_of(child.child.stderr.take().unwrap());
+    (child, lines)
 }
 
 /// MAVProxy as the README starts it, with its default modules: `mavproxy.py` beside the
