@@ -216,11 +216,19 @@ fn tables_at<'a>(
     walk(t, "", &segs, kind, documented, out);
 }
 
-/// The documented section paths (without kind): what a placeholder does not match.
+/// The tables documented in a reference of their own: the function form of `[aero]`,
+/// docs/aero-expressions.md (its variables and example held to the parser by
+/// tests/aero_functions.rs). A placeholder does not match them, and they need no section
+/// here.
+const OWN_REFERENCE: [&str; 2] = ["aero.functions", "aero.tables"];
+
+/// The documented section paths (without kind), and the tables of [`OWN_REFERENCE`]: what
+/// a placeholder does not match.
 fn documented_paths() -> BTreeSet<String> {
     sections()
         .iter()
         .flat_map(|s| s.paths.iter().cloned())
+        .chain(OWN_REFERENCE.iter().map(|p| p.to_string()))
         .collect()
 }
 
