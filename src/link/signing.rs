@@ -585,6 +585,23 @@ mod tests {
         assert_eq!(c.dropped(), 5);
     }
 
+    /// The stream's last timestamp moves with every frame accepted, so a replay of any
+    /// accepted frame is dropped, the latest one included, not only a replay of the
+    /// stream's first (spec, "Timestamp Handling": each must be greater than the last).
+    #[test]
+    fn every_accepted_frame_moves_its_streams_timestamp() {
+        let local = 100_000_000;
+        let mut gcs = Signer::new(key(), 0);
+        let mut v = Verifier::new(key());
+        let frames: Vec<Vec<u8>> = (0..3).map(|k| signed(&mut gcs, k as f32, local)).collect();
+        for f in &frames {
+            assert_eq!(v.check(f, local), Verdict::Accepted);
+        }
+        for (k, f) in frames.iter().enumerate() {
+            assert_eq!(v.check(f, local), Verdict::Replayed, "frame {k} again");
+        }
+    }
+
     #[test]
     fn new_streams_beyond_the_table_are_dropped() {
         let mut v = Verifier::new(key());
