@@ -33,6 +33,15 @@
 //! * a frame that is not complete yet: [`Parsed::NeedMore`] (on a stream, wait; at the end
 //!   of a datagram, [`CodecCounters::truncated`]).
 //!
+//! Every byte that was not part of a frame with a good checksum also counts in
+//! [`CodecCounters::skipped_bytes`], so that corruption on a serial line is counted to the
+//! byte. A relaying link (the HITL link passes the flight controller's MAVLink on to the
+//! ground station, byte for byte) takes the frames with their bytes
+//! ([`StreamDecoder::push_frames`], [`decode_datagram_frames`]): every frame whose checksum
+//! holds, decoded or not (an enum value the dialect does not know leaves it undecoded, but
+//! it is a real frame); a frame of an id outside the dialect has no CRC_EXTRA to check it
+//! with, so it cannot be told from noise and is not handed on.
+//!
 //! v2 payloads with trailing zero bytes cut off are zero-filled by the crate's decoder, as
 //! the spec requires. Signatures are skipped, not verified (PX4's simulator link does not
 //! sign). Sender system and component ids are not checked (PX4 does not check them either).
@@ -148,6 +157,9 @@ pub struct CodecCounters {
     pub unsupported_flags: u64,
     /// Frames cut off by the end of a datagram.
     pub truncated: u64,
+    /// Bytes that were not part of a frame with a good checksum (noise, broken frames,
+    /// frames of unknown ids, a datagram's cut-off end): what resynchronising skipped.
+    pub skipped_bytes: u64,
 }
 
 impl CodecCounters {
@@ -172,6 +184,7 @@ impl CodecCounters {
         self.bad_payloads += o.bad_payloads;
         self.unsupported_flags += o.unsupported_flags;
         self.truncated += o.truncated;
+        self.skipped_bytes += o.skipped_bytes;
     }
 }
 
@@ -334,6 +347,12 @@ fn encoded_len(msgid: u32) -> Option<usize> {
 }
 
 fn count(c: &mut CodecCounters, error: FrameError, skip: usize) {
+    if !matches!(
+        error,
+        FrameError::BadLength { .. } | FrameError::BadPayload(_)
+    ) {
+        c.skipped_bytes += skip as u64;
+    }
     match error {
         FrameError::Garbage => c.garbage_bytes += skip as u64,
         FrameError::CrcMismatch => c.crc_errors += 1,
@@ -347,17 +366,22 @@ fn count(c: &mut CodecCounters, error: FrameError, skip: usize) {
     }
 }
 
-/// Decode every frame of one datagram; a frame cut off at its end counts as truncated.
-/// Frames do not continue across datagrams (each UDP datagram stands alone).
-pub fn decode_datagram(
-    data: &[u8],
+/// A frame as a relaying link takes it: its bytes (checksum verified), and its header and
+/// message when the dialect could decode it (None: a good checksum, a payload the dialect
+/// refuses).
+pub type FrameOf = Option<(MavHeader, MavMessage)>;
+
+/// Walk `buf` from its start: every frame with a good checksum to `on_frame`, every skip
+/// counted. Returns the bytes used and whether the rest is the start of an incomplete frame
+/// (false: all of `buf` was used).
+fn walk(
+    buf: &[u8],
     counters: &mut CodecCounters,
-    mut on_message: impl FnMut(MavHeader, MavMessage),
-) {
-    counters.datagrams += 1;
+    on_frame: &mut impl FnMut(&[u8], FrameOf),
+) -> (usize, bool) {
     let mut at = 0;
-    while at < data.len() {
-        match parse(&data[at..]) {
+    while at < buf.len() {
+        match parse(&buf[at..]) {
             Parsed::Frame {
                 header,
                 message,
@@ -365,18 +389,51 @@ pub fn decode_datagram(
                 ..
             } => {
                 counters.frames += 1;
-                on_message(header, message);
+                on_frame(&buf[at..at + len], Some((header, message)));
                 at += len;
             }
             Parsed::Skip { error, skip } => {
                 count(counters, error, skip);
+                if matches!(
+                    error,
+                    FrameError::BadLength { .. } | FrameError::BadPayload(_)
+                ) {
+                    on_frame(&buf[at..at + skip], None);
+                }
                 at += skip.max(1);
             }
-            Parsed::NeedMore => {
-                counters.truncated += 1;
-                break;
-            }
+            Parsed::NeedMore => return (at, true),
         }
+    }
+    (at, false)
+}
+
+/// Decode every frame of one datagram; a frame cut off at its end counts as truncated.
+/// Frames do not continue across datagrams (each UDP datagram stands alone).
+pub fn decode_datagram(
+    data: &[u8],
+    counters: &mut CodecCounters,
+    mut on_message: impl FnMut(MavHeader, MavMessage),
+) {
+    decode_datagram_frames(data, counters, |_, frame| {
+        if let Some((h, m)) = frame {
+            on_message(h, m);
+        }
+    });
+}
+
+/// [`decode_datagram`] for a relaying link: every frame with a good checksum, with its
+/// bytes (module documentation).
+pub fn decode_datagram_frames(
+    data: &[u8],
+    counters: &mut CodecCounters,
+    mut on_frame: impl FnMut(&[u8], FrameOf),
+) {
+    counters.datagrams += 1;
+    let (used, cut) = walk(data, counters, &mut on_frame);
+    if cut {
+        counters.truncated += 1;
+        counters.skipped_bytes += (data.len() - used) as u64;
     }
 }
 
@@ -400,30 +457,23 @@ impl StreamDecoder {
 
     /// Append received bytes and hand every complete frame to `on_message`.
     pub fn push(&mut self, data: &[u8], mut on_message: impl FnMut(MavHeader, MavMessage)) {
+        self.push_frames(data, |_, frame| {
+            if let Some((h, m)) = frame {
+                on_message(h, m);
+            }
+        });
+    }
+
+    /// [`StreamDecoder::push`] for a relaying link: every frame with a good checksum, with
+    /// its bytes (module documentation).
+    pub fn push_frames(&mut self, data: &[u8], mut on_frame: impl FnMut(&[u8], FrameOf)) {
         if self.start > 0 {
             self.buf.drain(..self.start);
             self.start = 0;
         }
         self.buf.extend_from_slice(data);
-        loop {
-            match parse(&self.buf[self.start..]) {
-                Parsed::Frame {
-                    header,
-                    message,
-                    len,
-                    ..
-                } => {
-                    self.counters.frames += 1;
-                    self.start += len;
-                    on_message(header, message);
-                }
-                Parsed::Skip { error, skip } => {
-                    count(&mut self.counters, error, skip);
-                    self.start += skip.max(1);
-                }
-                Parsed::NeedMore => break,
-            }
-        }
+        let (used, _) = walk(&self.buf, &mut self.counters, &mut on_frame);
+        self.start = used;
     }
 
     /// Bytes held back as the start of an incomplete frame.
@@ -674,5 +724,58 @@ mod tests {
                 skip: 15
             }
         ));
+    }
+
+    /// A relaying link gets each good frame's bytes as they came, decoded; a frame with a
+    /// good checksum that the dialect refuses (here a COMMAND_LONG whose command is not in
+    /// common.xml's MAV_CMD) comes undecoded; noise, a broken frame and a frame of an
+    /// unknown id (no CRC_EXTRA to check it with) do not come at all, and every byte of
+    /// them counts as skipped.
+    #[test]
+    fn a_relay_gets_every_checked_frame_byte_for_byte_and_the_noise_counted() {
+        use mavlink::dialects::common::COMMAND_LONG_DATA;
+        let good = encode_v2(1, 1, 3, &sensor());
+        let mut refused = encode_v2(
+            1,
+            1,
+            4,
+            &MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+                confirmation: 1, // the last byte, so that the payload is not trimmed
+                ..COMMAND_LONG_DATA::DEFAULT
+            }),
+        );
+        // command (u16 at payload offset 28) = 0xFFFF, not a MAV_CMD; CRC made good again
+        refused[10 + 28] = 0xFF;
+        refused[10 + 29] = 0xFF;
+        let n = refused.len();
+        let crc = crc16(&refused[1..n - 2], COMMAND_LONG_DATA::EXTRA_CRC);
+        refused[n - 2..].copy_from_slice(&crc.to_le_bytes());
+        let mut broken = good.clone();
+        broken[12] ^= 0x01;
+        let mut unknown = vec![STX_V2, 3, 0, 0, 0, 1, 1, 0xCD, 0xAB, 0x00, 1, 2, 3];
+        let c = mavlink::calculate_crc(&unknown[1..], 0);
+        unknown.extend_from_slice(&c.to_le_bytes());
+        let noise = [0x11u8, 0x22, 0x33, 0x44, 0x55];
+        let mut stream = Vec::new();
+        for part in [&noise[..], &good, &broken, &refused, &unknown, &good] {
+            stream.extend_from_slice(part);
+        }
+        let mut d = StreamDecoder::new();
+        let mut got: Vec<(Vec<u8>, bool)> = Vec::new();
+        for chunk in stream.chunks(7) {
+            d.push_frames(chunk, |bytes, frame| got.push((bytes.to_vec(), frame.is_some())));
+        }
+        assert_eq!(
+            got,
+            vec![
+                (good.clone(), true),
+                (refused.clone(), false),
+                (good.clone(), true)
+            ]
+        );
+        let skipped = noise.len() + broken.len() + unknown.len();
+        assert_eq!(d.counters.skipped_bytes, skipped as u64, "{:?}", d.counters);
+        assert_eq!(d.counters.bad_payloads, 1);
+        assert_eq!(d.pending(), 0);
     }
 }
