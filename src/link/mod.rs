@@ -131,6 +131,7 @@ pub mod plant;
 pub mod protocol;
 pub mod px4;
 pub mod registry;
+pub mod serial;
 pub mod transport;
 
 pub use ardupilot::{ArduPilotLink, ArduPilotStats};
