@@ -14,7 +14,9 @@
 //!
 //! A GCS works beside every protocol: telemetry and the simulation parameters always;
 //! manual control only while the protocol allows it (PX4 with no autopilot connected;
-//! never on the ArduPilot link, where ArduPilot flies).
+//! never on the ArduPilot link, where ArduPilot flies). A relaying protocol (HITL) also
+//! passes MAVLink between the autopilot and the GCS ([`Protocol::relay_to_gcs`],
+//! [`Protocol::relay_from_gcs`]).
 //!
 //! May use: [`crate::sim`] (the world), the link's parts ([`super::protocol`],
 //! [`super::plant`], [`super::gcs`], [`super::params`], [`super::codec`]) and the
@@ -278,6 +280,7 @@ impl<P: Hosted> Host<P> {
     pub fn receive(&mut self, now: Duration, bytes: &[u8], peer: SocketAddr, out: &mut Outbox) {
         self.protocol
             .receive(now, bytes, peer, &mut self.plant, &mut out.autopilot);
+        self.protocol.relay_to_gcs(&mut out.gcs);
         self.after_protocol(now);
     }
 
@@ -304,7 +307,13 @@ impl<P: Hosted> Host<P> {
         };
         let world = self.plant.world_mut();
         let id = link.gcs.system_id();
-        codec::decode_datagram(bytes, &mut link.codec, |h, m| {
+        let protocol = &mut self.protocol;
+        codec::decode_datagram_frames(bytes, &mut link.codec, |frame, decoded| {
+            let message = decoded.as_ref().map(|(_, m)| m);
+            protocol.relay_from_gcs(frame, message, id, &mut out.autopilot);
+            let Some((h, m)) = decoded else {
+                return;
+            };
             if !params::on_message(world, id, &m, &mut link.params, &mut link.messages) {
                 link.gcs.on_message(now, &h, &m, flying, &mut link.messages);
             }
@@ -336,6 +345,7 @@ impl<P: Hosted> Host<P> {
     /// status line.
     pub fn poll(&mut self, now: Duration, out: &mut Outbox) {
         self.protocol.poll(now, &mut self.plant, &mut out.autopilot);
+        self.protocol.relay_to_gcs(&mut out.gcs);
         self.after_protocol(now);
         if self.protocol.manual_control()
             && let Some(g) = &self.gcs

@@ -9,13 +9,16 @@
 //! something to do. The host ([`super::host`]) owns everything else: the world's log and
 //! counts (through the [`Plant`]), the ground station, the status line, the statistics.
 //! The transport ([`super::transport`]) only moves bytes. Implementations:
-//! [`super::px4::Px4Tcp`], [`super::px4::Px4Udp`], [`super::ardupilot::ArduPilotLink`].
+//! [`super::px4::Px4Tcp`], [`super::px4::Px4Udp`], [`super::px4::Px4Serial`] (HITL, which
+//! also relays MAVLink between the flight controller and the ground station),
+//! [`super::ardupilot::ArduPilotLink`].
 //!
 //! Pure: the caller passes the wall time `now` (a [`Duration`] since an epoch of its
 //! choice); nothing here touches a socket or a clock.
 
 use super::gcs::LinkHealth;
 use super::plant::Plant;
+use mavlink::dialects::common::MavMessage;
 use std::net::SocketAddr;
 use std::time::Duration;
 
@@ -45,6 +48,24 @@ pub trait Protocol {
 
     /// Do what is due at `now` (a paced step, a step after the lockstep timeout, ...).
     fn poll(&mut self, now: Duration, plant: &mut Plant, out: &mut Datagrams);
+
+    /// The autopilot's own MAVLink for the ground station, gathered since the last call:
+    /// a relaying link (HITL passes the flight controller's telemetry on, as jMAVSim does)
+    /// appends it to `out`, one frame per datagram. Others have none.
+    fn relay_to_gcs(&mut self, _out: &mut Datagrams) {}
+
+    /// One frame from the ground station: `frame` its bytes (checksum verified), `message`
+    /// its message when the dialect decodes it, `plant_id` the plant's own system id (what
+    /// is addressed to it stays with the plant). A relaying link appends what goes on to
+    /// the autopilot to `out`; others relay nothing.
+    fn relay_from_gcs(
+        &mut self,
+        _frame: &[u8],
+        _message: Option<&MavMessage>,
+        _plant_id: u8,
+        _out: &mut Datagrams,
+    ) {
+    }
 
     /// The earliest wall time at which [`Protocol::poll`] has something to do
     /// (`Duration::MAX`: nothing until bytes arrive).
