@@ -157,8 +157,9 @@ struct RunArgs {
     /// ArduPilot's `-I N` (UDP port 9002+10N).
     #[arg(long, default_value_t = 0)]
     instance: u16,
-    /// px4-tcp (the plant listens, PX4 connects), px4-udp (PX4 binds 14560+N) or
-    /// ardupilot-json (the plant binds UDP 9002+10N for ArduPilot's `--model JSON`).
+    /// px4-tcp (the plant listens, PX4 connects), px4-udp (PX4 binds 14560+N),
+    /// ardupilot-json (the plant binds UDP 9002+10N for ArduPilot's `--model JSON`) or
+    /// px4-serial (HITL: PX4 on a flight controller at --serial, in real time).
     #[arg(long, default_value = "px4-tcp")]
     link: sixdof::link::LinkKind,
     /// A multiple of real time, or `max` (as fast as PX4 answers); ArduPilot paces itself.
@@ -185,6 +186,13 @@ struct RunArgs {
     /// Address to bind (loopback unless told otherwise).
     #[arg(long, default_value = "127.0.0.1")]
     bind: std::net::IpAddr,
+    /// px4-serial: the flight controller's serial device (e.g. /dev/ttyACM0).
+    #[arg(long)]
+    serial: Option<PathBuf>,
+    /// px4-serial: the device's baud rate (PX4's SER_TELn_BAUD rates; USB ignores it).
+    #[arg(long, default_value_t = sixdof::link::serial::DEFAULT_BAUD,
+          value_parser = sixdof::link::serial::parse_baud)]
+    baud: u32,
     /// Step anyway after this many ms of wall time without HIL_ACTUATOR_CONTROLS.
     #[arg(long, default_value_t = 100)]
     lockstep_timeout_ms: u64,
@@ -207,6 +215,8 @@ impl RunArgs {
             log: self.log,
             bind: self.bind,
             lockstep_timeout: std::time::Duration::from_millis(self.lockstep_timeout_ms),
+            serial: self.serial,
+            baud: self.baud,
             status_line: !self.quiet,
             ..sixdof::link::RunConfig::default()
         }

@@ -178,6 +178,9 @@ pub struct RunConfig {
     pub log: Option<PathBuf>,
     pub bind: IpAddr,
     pub lockstep_timeout: Duration,
+    /// `px4-serial`: the flight controller's serial device and its baud rate.
+    pub serial: Option<PathBuf>,
+    pub baud: u32,
     /// Print the status line once a second.
     pub status_line: bool,
     /// CSV rows per simulated second.
@@ -198,6 +201,8 @@ impl Default for RunConfig {
             log: None,
             bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
             lockstep_timeout: plant::DEFAULT_LOCKSTEP_TIMEOUT,
+            serial: None,
+            baud: serial::DEFAULT_BAUD,
             status_line: true,
             log_rate_hz: 50.0,
         }
@@ -566,7 +571,8 @@ pub(crate) fn start_with<P: Hosted + Send + 'static, L: Launch>(
     how: L,
 ) -> Result<L::Output, RunError> {
     note_scenario_keys(cfg);
-    let sockets = transport::bind(cfg.link, cfg.bind, cfg.instance, cfg.gcs)?;
+    let serial = cfg.serial.as_deref().map(|path| (path, cfg.baud));
+    let sockets = transport::bind(cfg.link, cfg.bind, cfg.instance, cfg.gcs, serial)?;
     let host = Host::new(world, protocol, &HostConfig::of(cfg), Duration::ZERO)?;
     how.launch(cfg, host, sockets)
 }
@@ -624,7 +630,10 @@ impl Launch for UntilCtrlC {
             host.world().vehicle().name,
             start_of(cfg),
             cfg.link,
-            sockets.endpoints.px4_local
+            match (&cfg.serial, cfg.link.socket()) {
+                (Some(device), SocketKind::Serial) => device.display().to_string(),
+                _ => sockets.endpoints.px4_local.to_string(),
+            }
         );
         let stats = Arc::new(Mutex::new(host.stats()));
         let print_status = cfg.status_line;

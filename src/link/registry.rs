@@ -25,6 +25,9 @@ pub enum SocketKind {
     /// The plant binds; each reply goes to the source of the datagram it answers
     /// (ArduPilot's JSON back end).
     UdpServer { base: u16, stride: u16 },
+    /// A serial device (`--serial DEVICE --baud RATE`): a flight controller's USB or
+    /// TELEM port, no port number.
+    Serial,
 }
 
 /// What a protocol tells the registry about itself.
@@ -116,6 +119,8 @@ protocols! {
     /// ArduPilot's JSON back end: the plant binds UDP 9002 + 10 x instance and answers
     /// every servo packet to its source.
     ArduPilotJson => super::ardupilot::ArduPilotLink,
+    /// PX4 on a flight controller (HITL): the serial device of `--serial`, real time.
+    Px4Serial => super::px4::Px4Serial,
 }
 
 #[cfg(test)]
@@ -123,7 +128,7 @@ mod tests {
     use super::*;
 
     /// Every listed protocol is found by its `--link` name, and no two share a name or a
-    /// port of instance 0.
+    /// port of instance 0 (a serial link has none).
     #[test]
     fn every_protocol_is_found_by_its_name_and_has_its_own_port() {
         for k in LinkKind::ALL {
@@ -135,10 +140,12 @@ mod tests {
         let base = |k: &LinkKind| match k.socket() {
             SocketKind::TcpServer { base, .. }
             | SocketKind::UdpPeer { base, .. }
-            | SocketKind::UdpServer { base, .. } => base,
+            | SocketKind::UdpServer { base, .. } => Some(base),
+            SocketKind::Serial => None,
         };
-        let ports: std::collections::BTreeSet<u16> = LinkKind::ALL.iter().map(base).collect();
-        assert_eq!(ports.len(), LinkKind::ALL.len());
+        let with_port: Vec<u16> = LinkKind::ALL.iter().filter_map(base).collect();
+        let ports: std::collections::BTreeSet<u16> = with_port.iter().copied().collect();
+        assert_eq!(ports.len(), with_port.len());
         assert!(
             "mavlink-hil"
                 .parse::<LinkKind>()

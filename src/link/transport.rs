@@ -14,6 +14,12 @@
 //!   the transport.
 //! * UDP server (`ardupilot-json`, ArduPilot's `--model JSON`): one socket on
 //!   `BIND:9002+10N`; each reply goes to the source of the datagram it answers.
+//! * Serial device (`px4-serial`, HITL): the flight controller's port at `--serial`,
+//!   opened at start (a missing or busy device fails the start, naming it and the OS
+//!   error), read with a timeout as a socket is ([`super::serial`]). A hang-up is the
+//!   autopilot gone ([`Host::disconnected`]); the device found again at its path, back
+//!   ([`Host::connected`]). Each message goes out whole or, when the driver's queue is
+//!   full, not at all (a send error).
 //!
 //! The ground station (any link): one UDP socket on `BIND:0`, telemetry to the `--gcs`
 //! address, messages accepted from any sender.
@@ -36,8 +42,10 @@
 
 use super::host::{Host, Hosted, LinkStats, Outbox};
 use super::registry::{LinkKind, SocketKind};
+use super::serial::{SerialEvent, SerialPort};
 use std::io::{self, Read, Write};
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, TcpListener, TcpStream, UdpSocket};
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
@@ -69,7 +77,7 @@ const STATS_PERIOD: Duration = Duration::from_millis(1);
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Endpoints {
     /// The autopilot socket (PX4's or ArduPilot's): TCP, the listening address; UDP, the
-    /// plant's own socket.
+    /// plant's own socket; a serial device, none (`0.0.0.0:0`).
     pub px4_local: SocketAddr,
     /// UDP to a peer: where the plant sends (PX4's port). Otherwise None.
     pub px4_remote: Option<SocketAddr>,
@@ -86,6 +94,7 @@ enum AutopilotSocket {
         target: SocketAddr,
     },
     UdpServer(std::net::UdpSocket),
+    Serial(SerialPort),
 }
 
 /// Sockets bound before the runtime starts (so that bind errors come back at once and a
@@ -96,12 +105,14 @@ pub struct BoundSockets {
     pub endpoints: Endpoints,
 }
 
-/// Bind the plant's sockets for `instance`.
+/// Bind the plant's sockets for `instance` (a serial link: open `serial`, its path and
+/// baud rate).
 pub fn bind(
     kind: LinkKind,
     bind_ip: IpAddr,
     instance: u16,
     gcs: Option<SocketAddr>,
+    serial: Option<(&Path, u32)>,
 ) -> io::Result<BoundSockets> {
     let (autopilot, px4_local, px4_remote) = match kind.socket() {
         SocketKind::TcpServer { base, stride } => {
@@ -135,6 +146,15 @@ pub fn bind(
             s.set_nonblocking(true)?;
             let local = s.local_addr()?;
             (AutopilotSocket::UdpServer(s), local, None)
+        }
+        SocketKind::Serial => {
+            let Some((path, baud)) = serial else {
+                let why = format!("{kind} needs a serial device (--serial DEVICE)");
+                return Err(io::Error::new(io::ErrorKind::InvalidInput, why));
+            };
+            let port = SerialPort::open(path, baud)?;
+            let none = SocketAddr::new(IpAddr::V4(Ipv4Addr::UNSPECIFIED), 0);
+            (AutopilotSocket::Serial(port), none, None)
         }
     };
     let gcs = match gcs {
@@ -229,6 +249,8 @@ struct AutopilotIo {
     udp: Option<UdpSocket>,
     /// UDP to a peer: where datagrams without an address go.
     target: Option<SocketAddr>,
+    /// A serial device (open, or away and looked for).
+    serial: Option<SerialPort>,
     /// The read timeout the reading socket has now.
     timeout: Option<Duration>,
     /// Whether the last wait timed out: only then is a short timeout made longer (while
@@ -242,6 +264,8 @@ enum Event {
     Bytes(usize, SocketAddr),
     Accepted(TcpStream, SocketAddr),
     Closed(String),
+    /// A serial device that went away is open again.
+    Reopened,
     /// Nothing before the timeout.
     Idle,
 }
@@ -267,6 +291,15 @@ impl AutopilotIo {
     /// Wait at most about `wait` for the autopilot: one blocking read (TCP, UDP), or, while
     /// no TCP autopilot is connected, a look at the listener and a sleep.
     fn wait(&mut self, wait: Duration, buf: &mut [u8]) -> Event {
+        if let Some(port) = &mut self.serial {
+            let none = SocketAddr::new(IpAddr::V4(Ipv4Addr::UNSPECIFIED), 0);
+            return match port.wait(wait, buf) {
+                SerialEvent::Bytes(n) => Event::Bytes(n, none),
+                SerialEvent::Gone(why) => Event::Closed(why),
+                SerialEvent::Back => Event::Reopened,
+                SerialEvent::Idle => Event::Idle,
+            };
+        }
         let step = timeout_step(wait);
         if let Some((s, peer)) = &mut self.conn {
             if needs(self.timeout, step, self.idle) {
@@ -334,6 +367,19 @@ impl AutopilotIo {
                 let reason = format!("write error: {e}");
                 self.drop_connection(host, t0.elapsed(), &reason);
             }
+        } else if let Some(port) = &mut self.serial {
+            let mut errors = 0;
+            for (d, _) in out.autopilot.iter() {
+                match port.send(d) {
+                    Ok(true) => {}
+                    Ok(false) => errors += 1,
+                    Err(why) => {
+                        host.disconnected(t0.elapsed(), &why);
+                        break;
+                    }
+                }
+            }
+            host.count_send_errors(errors);
         } else if let Some(s) = &self.udp {
             let mut errors = 0;
             for (d, to) in out.autopilot.iter() {
@@ -410,6 +456,7 @@ pub fn serve<P: Hosted>(
         conn: None,
         udp: None,
         target: None,
+        serial: None,
         timeout: None,
         idle: true,
     };
@@ -437,6 +484,14 @@ pub fn serve<P: Hosted>(
             );
             socket.set_nonblocking(false)?;
             ap.udp = Some(socket);
+        }
+        AutopilotSocket::Serial(port) => {
+            tracing::info!(
+                "the flight controller on serial device {} at {} baud",
+                port.path().display(),
+                port.baud()
+            );
+            ap.serial = Some(port);
         }
     }
     let done = Arc::new(AtomicBool::new(false));
@@ -489,6 +544,7 @@ pub fn serve<P: Hosted>(
                     let now = t0.elapsed();
                     ap.drop_connection(&mut host, now, &reason);
                 }
+                Event::Reopened => host.connected(t0.elapsed()),
                 Event::Idle => {}
             }
         }

@@ -1,7 +1,8 @@
 //! Message fields made from the sensors: HIL_SENSOR.fields_updated, which of the message's
 //! fields carry a new sample at a step (MAVLink common.xml, HIL_SENSOR_UPDATED_FLAGS; PX4's
 //! `SimulatorMavlink::handle_message_hil_sensor` reads each group only when its bits are set),
-//! and DISTANCE_SENSOR of a rangefinder sample ([`distance_sensor`]).
+//! the readings of one HIL_SENSOR that stands for several steps ([`Interval`]), and
+//! DISTANCE_SENSOR of a rangefinder sample ([`distance_sensor`]).
 //!
 //! May use: [`crate::sensors`] (the readings), [`crate::frames`] and [`crate::units`].
 
@@ -43,6 +44,65 @@ pub fn hil_sensor_fields_updated(r: &SensorReadings) -> u32 {
         bits |= HIL_SENSOR_DIFF_PRESSURE;
     }
     bits
+}
+
+/// The readings one HIL_SENSOR carries when it stands for several physics steps (the
+/// real-time link of HITL: a serial line too slow for every step, or a late wake-up made
+/// up for). PX4 on a board stamps each HIL_SENSOR on arrival and integrates its
+/// accelerometer and gyro over the time since the previous one
+/// (`MavlinkReceiver::handle_message_hil_sensor`, `hrt_absolute_time()`; the sensors
+/// module's integrator), so the message carries their mean over the steps, which is what an
+/// IMU's decimation filter outputs and makes PX4's integral the simulated one; every other
+/// sensor its latest sample, marked updated when any of the steps sampled it. Over one
+/// step the readings are that step's, bit for bit.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Interval {
+    imu_samples: u32,
+    accel_sum_mps2: Vec3,
+    gyro_sum_radps: Vec3,
+    mag: bool,
+    baro: bool,
+    airspeed: bool,
+    gps: bool,
+    rangefinder: bool,
+}
+
+impl Interval {
+    /// Take in the readings of one more step.
+    pub fn add(&mut self, r: &SensorReadings) {
+        if r.imu.updated {
+            self.imu_samples += 1;
+            self.accel_sum_mps2 += r.imu.value.accel_b_mps2;
+            self.gyro_sum_radps += r.imu.value.gyro_b_radps;
+        }
+        self.mag |= r.mag.updated;
+        self.baro |= r.baro.updated;
+        self.airspeed |= r.airspeed.is_some_and(|a| a.updated);
+        self.gps |= r.gps.updated;
+        self.rangefinder |= r.rangefinder.is_some_and(|a| a.updated);
+    }
+
+    /// The readings of the interval: `latest` (the last step's) with the mean IMU sample
+    /// and every sensor sampled in the interval marked updated.
+    pub fn readings(&self, latest: &SensorReadings) -> SensorReadings {
+        let mut r = *latest;
+        r.imu.updated = self.imu_samples > 0;
+        if self.imu_samples > 0 {
+            let n = f64::from(self.imu_samples);
+            r.imu.value.accel_b_mps2 = self.accel_sum_mps2 / n;
+            r.imu.value.gyro_b_radps = self.gyro_sum_radps / n;
+        }
+        r.mag.updated = self.mag;
+        r.baro.updated = self.baro;
+        if let Some(a) = &mut r.airspeed {
+            a.updated = self.airspeed;
+        }
+        r.gps.updated = self.gps;
+        if let Some(a) = &mut r.rangefinder {
+            a.updated = self.rangefinder;
+        }
+        r
+    }
 }
 
 /// DISTANCE_SENSOR.signal_quality of a return: 100, "perfect signal" (MAVLink common.xml;

@@ -24,6 +24,21 @@
 //!    for its wall-clock slot; a plant more than 50 ms behind re-anchors instead of
 //!    bursting); `--speed max` steps as soon as PX4 answers. Freewheeling with `max` runs at
 //!    1 x real time.
+//! 5. **Real time (HITL).** PX4 on a flight controller runs on its own clock, with no
+//!    lockstep ([`Phase::RealTime`], [`Px4Session::real_time`]): the wall clock steps the
+//!    world, one `HIL_SENSOR` per `emit_every` steps, and each `HIL_ACTUATOR_CONTROLS` only
+//!    sets the controls of the steps to come. PX4 stamps every `HIL_SENSOR` on arrival
+//!    (`MavlinkReceiver::handle_message_hil_sensor`, `hrt_absolute_time()`) and integrates
+//!    its accelerometer and gyro over the time since the previous one, so the world's time
+//!    follows the wall clock without drifting: a wake-up late by whole intervals steps the
+//!    world through them and sends **one** `HIL_SENSOR` carrying the mean accelerometer and
+//!    gyro over all those steps ([`fields::Interval`]), never a burst of messages; lateness
+//!    beyond [`MAX_CATCH_UP`] (a suspended machine, not a latency spike) is not simulated:
+//!    the schedule re-anchors at the present and the steps skipped are counted
+//!    ([`Px4Counters::dropped_steps`]). `HIL_STATE_QUATERNION` is refused in real time: on
+//!    a board PX4 takes it as its attitude and position estimate
+//!    (`MavlinkReceiver::handle_message_hil_state_quaternion` publishes `vehicle_attitude`
+//!    and `vehicle_global_position`), not as ground truth.
 //!
 //! Per step the plant sends, in this order: `HIL_GPS` when the receiver released a fix,
 //! `HIL_STATE_QUATERNION` when its interval is due, `DISTANCE_SENSOR` when the airframe's
@@ -59,12 +74,15 @@
 //! [`crate::frames`] and [`crate::units`]; nothing here touches a socket.
 
 pub mod fields;
+mod hitl;
 mod protocol;
 
+pub use hitl::{Px4Serial, SerialCounters, sensor_interval_steps};
 pub use protocol::{Px4Stats, Px4Tcp, Px4Udp, UDP_PEER_TIMEOUT};
 
 use super::plant::{Plant, Speed, pace};
 use crate::frames::quat_wxyz;
+use crate::sensors::SensorReadings;
 use crate::sim::{CHANNELS, ChannelCommands, World};
 use crate::units;
 pub use fields::hil_sensor_fields_updated;
@@ -78,6 +96,11 @@ use std::time::Duration;
 /// The HIL_SENSOR_UPDATED bits the plant may set (bits 0..12; never 31, "reset").
 const FIELDS_MASK: u32 = 0x1FFF;
 
+/// Real time: the most lateness one `HIL_SENSOR` makes up for (module documentation, 5).
+/// A USB or scheduling latency spike lasts milliseconds to tens of milliseconds; a stall
+/// longer than this is a suspended or debugged process, whose time is not simulated.
+pub const MAX_CATCH_UP: Duration = Duration::from_millis(250);
+
 /// Where the session is in the start-up sequence.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Phase {
@@ -85,6 +108,8 @@ pub enum Phase {
     Freewheel,
     /// One step per actuator message.
     Lockstep,
+    /// HITL: stepped by the wall clock; actuator messages only set the controls.
+    RealTime,
 }
 
 /// What one session counted. All counters only grow.
@@ -112,6 +137,15 @@ pub struct Px4Counters {
     pub ignored_messages: u64,
     /// Non-finite or out-of-f32-range values replaced before sending.
     pub non_finite_outputs: u64,
+    /// Real time: steps taken by the wall clock.
+    pub real_time_steps: u64,
+    /// Real time: `HIL_SENSOR` messages that made up for a late wake-up (more steps than
+    /// the nominal interval in one message).
+    pub late_wakeups: u64,
+    /// Real time: the extra steps those messages carried.
+    pub catch_up_steps: u64,
+    /// Real time: steps of lateness beyond [`MAX_CATCH_UP`], not simulated.
+    pub dropped_steps: u64,
 }
 
 impl Px4Counters {
@@ -130,6 +164,10 @@ impl Px4Counters {
         self.heartbeats += o.heartbeats;
         self.ignored_messages += o.ignored_messages;
         self.non_finite_outputs += o.non_finite_outputs;
+        self.real_time_steps += o.real_time_steps;
+        self.late_wakeups += o.late_wakeups;
+        self.catch_up_steps += o.catch_up_steps;
+        self.dropped_steps += o.dropped_steps;
     }
 }
 
@@ -152,6 +190,10 @@ pub struct Px4Session {
     ground_truth_interval_us: Option<u64>,
     next_ground_truth_us: u64,
     last_timeout_warning: Option<Duration>,
+    /// Real time: steps per HIL_SENSOR, and the wall time they take.
+    emit_every: u64,
+    emit_period: Duration,
+    last_drop_warning: Option<Duration>,
     pub counters: Px4Counters,
 }
 
@@ -192,6 +234,7 @@ impl Px4Session {
     pub fn new(plant: &Plant, now: Duration) -> Self {
         let dt_s = plant.world().dt_s();
         let dt_us = (dt_s * 1e6).round().max(1.0) as u64;
+        let dt_ns = (dt_s * 1e9).round().max(1.0) as u64;
         Px4Session {
             lockstep_timeout: plant.lockstep_timeout(),
             dt_s,
@@ -206,8 +249,33 @@ impl Px4Session {
             ground_truth_interval_us: None,
             next_ground_truth_us: 0,
             last_timeout_warning: None,
+            emit_every: 1,
+            emit_period: Duration::from_nanos(dt_ns),
+            last_drop_warning: None,
             counters: Px4Counters::default(),
         }
+    }
+
+    /// A HITL session at wall time `now` (module documentation, 5): the wall clock steps
+    /// the world, one HIL_SENSOR every `emit_every` steps (at least 1), the first at once.
+    pub fn real_time(plant: &Plant, now: Duration, emit_every: u64) -> Self {
+        let mut s = Px4Session::new(plant, now);
+        s.phase = Phase::RealTime;
+        s.emit_every = emit_every.max(1);
+        s.emit_period = s.emit_period * s.emit_every as u32;
+        s
+    }
+
+    /// Go on at `now` after the world was held (the autopilot was away): the schedule
+    /// starts again from the present, and the time away is not owed.
+    pub fn resume(&mut self, now: Duration) {
+        self.next_step_at = now;
+        self.awaiting_since = None;
+    }
+
+    /// Real time: physics steps per HIL_SENSOR.
+    pub fn emit_every(&self) -> u64 {
+        self.emit_every
     }
 
     pub fn phase(&self) -> Phase {
@@ -237,7 +305,7 @@ impl Px4Session {
     /// The wall time at which [`Px4Session::poll`] has something to do.
     pub fn next_deadline(&self) -> Duration {
         match self.phase {
-            Phase::Freewheel => self.next_step_at,
+            Phase::Freewheel | Phase::RealTime => self.next_step_at,
             Phase::Lockstep if self.pending => self.next_step_at,
             Phase::Lockstep => match self.awaiting_since {
                 Some(t) => (t + self.lockstep_timeout).max(self.next_step_at),
@@ -298,7 +366,58 @@ impl Px4Session {
                 }
                 true
             }
+            Phase::RealTime => {
+                if now < self.next_step_at {
+                    return false;
+                }
+                self.real_time_step(plant, now, out);
+                true
+            }
         }
+    }
+
+    /// Real time: the step due at `now` and the whole intervals it is late by, in one
+    /// HIL_SENSOR (module documentation, 5).
+    fn real_time_step(&mut self, plant: &mut Plant, now: Duration, out: &mut Vec<MavMessage>) {
+        let period = self.emit_period.as_nanos().max(1);
+        let late = now - self.next_step_at;
+        let owed = (late.as_nanos() / period) as u64;
+        let most = (MAX_CATCH_UP.as_nanos() / period) as u64;
+        let caught = owed.min(most);
+        let intervals = 1 + caught;
+        if caught > 0 {
+            self.counters.late_wakeups += 1;
+            self.counters.catch_up_steps += caught * self.emit_every;
+        }
+        if owed > most {
+            self.counters.dropped_steps += (owed - most) * self.emit_every;
+            self.next_step_at = now + self.emit_period;
+            let quiet = self
+                .last_drop_warning
+                .is_some_and(|t| now < t + Duration::from_secs(1));
+            if !quiet {
+                tracing::warn!(
+                    sim_time_s = plant.world().time_s(),
+                    dropped_steps = self.counters.dropped_steps,
+                    "the plant woke {} ms late, more than the {} ms one HIL_SENSOR makes up \
+                     for: the world's clock falls behind the wall clock by the rest",
+                    late.as_millis(),
+                    MAX_CATCH_UP.as_millis()
+                );
+                self.last_drop_warning = Some(now);
+            }
+        } else {
+            self.next_step_at += self.emit_period * intervals as u32;
+        }
+        let steps = intervals * self.emit_every;
+        let mut interval = fields::Interval::default();
+        for _ in 0..steps {
+            self.step_world(plant);
+            interval.add(plant.world().sensors());
+        }
+        self.counters.real_time_steps += steps;
+        let readings = interval.readings(plant.world().sensors());
+        self.emit(plant.world(), &readings, out);
     }
 
     /// Handle one message from PX4 at `now`; returns whether the world stepped.
@@ -376,6 +495,8 @@ impl Px4Session {
                     self.next_step_at = self.next_step_at.min(now);
                 }
             }
+            // the wall clock steps the world; these controls hold from the next step on
+            Phase::RealTime => {}
             Phase::Lockstep => {
                 let stale = d.time_usec != 0 && d.time_usec < self.last_sensor_us;
                 if stale || self.pending {
@@ -393,7 +514,10 @@ impl Px4Session {
             MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL => {
                 let id = c.param1;
                 let interval = c.param2;
-                if id == HIL_STATE_QUATERNION_DATA::ID as f32 && interval.is_finite() {
+                // on a board, PX4 takes HIL_STATE_QUATERNION as its own estimate
+                let ground_truth = self.phase != Phase::RealTime;
+                if ground_truth && id == HIL_STATE_QUATERNION_DATA::ID as f32 && interval.is_finite()
+                {
                     self.ground_truth_interval_us = if interval < 0.0 {
                         None
                     } else if interval == 0.0 {
@@ -418,20 +542,25 @@ impl Px4Session {
 
     /// Step the world once with the held controls and queue the step's messages.
     fn step(&mut self, plant: &mut Plant, out: &mut Vec<MavMessage>) {
+        self.step_world(plant);
+        self.emit(plant.world(), plant.world().sensors(), out);
+    }
+
+    /// Step the world once with the held controls (zero while disarmed).
+    fn step_world(&mut self, plant: &mut Plant) {
         let channels = if self.armed {
             self.channels
         } else {
             [0.0; CHANNELS]
         };
         plant.step(&channels, self.armed);
-        self.emit(plant.world(), out);
     }
 
-    /// The messages of the step just taken: GPS (if a fix came), ground truth (if due), the
+    /// The messages of the step just taken, from the readings `r` (the step's, or those of
+    /// a real-time interval): GPS (if a fix came), ground truth (if due), the
     /// rangefinder's sample (if it sampled), HIL_SENSOR last.
-    fn emit(&mut self, world: &World, out: &mut Vec<MavMessage>) {
+    fn emit(&mut self, world: &World, r: &SensorReadings, out: &mut Vec<MavMessage>) {
         let t_us = world.steps() * self.dt_us;
-        let r = world.sensors();
         let mut g = Guard(&mut self.counters.non_finite_outputs);
 
         if r.gps.updated {

@@ -1,6 +1,7 @@
 //! PX4's simulator protocol as the link host runs it: [`Px4Tcp`] (PX4's default, the plant
 //! the TCP server) and [`Px4Udp`] (`simulator_mavlink start -u`), each a
-//! [`Protocol`] around the [`Px4Session`] of the connected autopilot.
+//! [`Protocol`] around the [`Px4Session`] of the connected autopilot; the part both share
+//! ([`Px4Link`]) also serves the HITL link ([`super::Px4Serial`]).
 //!
 //! * A TCP connection is a session: its start resets the world to home (a new log file),
 //!   its end resets it again and waits for the next. Bytes arrive as a stream
@@ -15,6 +16,7 @@
 //! May use: its session ([`super`]), the rest of [`crate::link`] (the codec, the plant, the
 //! protocol trait, the registry) and [`crate::sim`] (the world it drives).
 
+use super::hitl::SerialCounters;
 use super::{Phase, Px4Counters, Px4Session};
 use crate::link::codec::{self, CodecCounters, Encoder, StreamDecoder};
 use crate::link::gcs::LinkHealth;
@@ -46,37 +48,54 @@ pub struct Px4Stats {
     pub counters: Px4Counters,
     /// The decoder's counters, over all connections.
     pub codec: CodecCounters,
+    /// The HITL link's own figures (all zero on TCP and UDP).
+    pub serial: SerialCounters,
 }
 
-/// What both transports share: the session of the connected autopilot, the counters of
+/// What the transports share: the session of the connected autopilot, the counters of
 /// the ended ones, the encoder and a reused message buffer.
 #[derive(Debug)]
-struct Px4Link {
-    session: Option<Px4Session>,
-    totals: Px4Counters,
+pub(super) struct Px4Link {
+    pub(super) session: Option<Px4Session>,
+    pub(super) totals: Px4Counters,
     encoder: Encoder,
-    messages: Vec<MavMessage>,
+    pub(super) messages: Vec<MavMessage>,
+    /// The HITL link's own figures (zero on TCP and UDP).
+    pub(super) serial: SerialCounters,
+    /// The world holds: the session stays, nothing steps (a serial device away).
+    pub(super) held: bool,
 }
 
 impl Px4Link {
-    fn new() -> Px4Link {
+    pub(super) fn new() -> Px4Link {
         Px4Link {
             session: None,
             totals: Px4Counters::default(),
             encoder: Encoder::new(PX4_LINK_SYSTEM_ID, PX4_LINK_COMPONENT_ID),
             messages: Vec::with_capacity(16),
+            serial: SerialCounters::default(),
+            held: false,
         }
     }
 
     /// An autopilot connected at `now`: back to home, a new session (its first sensor
     /// message goes out on the next poll).
     fn connect(&mut self, now: Duration, plant: &mut Plant) {
+        self.begin_with(plant, |p| Px4Session::new(p, now));
+    }
+
+    /// Back to home and a new session, `make` of the plant at home.
+    pub(super) fn begin_with(
+        &mut self,
+        plant: &mut Plant,
+        make: impl FnOnce(&Plant) -> Px4Session,
+    ) {
         if let Some(s) = self.session.take() {
             self.totals.add(&s.counters);
         }
         plant.reset();
         plant.begin_session();
-        self.session = Some(Px4Session::new(plant, now));
+        self.session = Some(make(plant));
     }
 
     /// The autopilot went away: log it, back to home, wait for the next one.
@@ -96,7 +115,7 @@ impl Px4Link {
         plant.reset();
     }
 
-    fn on_message(
+    pub(super) fn on_message(
         &mut self,
         now: Duration,
         header: &MavHeader,
@@ -108,15 +127,17 @@ impl Px4Link {
         }
     }
 
-    fn poll(&mut self, now: Duration, plant: &mut Plant, out: &mut Datagrams) {
-        if let Some(s) = &mut self.session {
+    pub(super) fn poll(&mut self, now: Duration, plant: &mut Plant, out: &mut Datagrams) {
+        if let Some(s) = &mut self.session
+            && !self.held
+        {
             s.poll(plant, now, &mut self.messages);
         }
         self.flush(out);
     }
 
     /// Encode the queued messages into `out`, one datagram each.
-    fn flush(&mut self, out: &mut Datagrams) {
+    pub(super) fn flush(&mut self, out: &mut Datagrams) {
         for m in &self.messages {
             out.push(None, |b| {
                 self.encoder.encode(m, b);
@@ -131,17 +152,18 @@ impl Px4Link {
             .is_some_and(|s| s.phase() == Phase::Lockstep)
     }
 
-    fn next_deadline(&self) -> Duration {
-        self.session
-            .as_ref()
-            .map_or(Duration::MAX, |s| s.next_deadline())
+    pub(super) fn next_deadline(&self) -> Duration {
+        match &self.session {
+            Some(s) if !self.held => s.next_deadline(),
+            _ => Duration::MAX,
+        }
     }
 
-    fn armed(&self) -> bool {
+    pub(super) fn armed(&self) -> bool {
         self.session.as_ref().is_some_and(|s| s.armed())
     }
 
-    fn stats(&self, codec: CodecCounters) -> Px4Stats {
+    pub(super) fn stats(&self, codec: CodecCounters) -> Px4Stats {
         let mut counters = self.totals;
         if let Some(s) = &self.session {
             counters.add(&s.counters);
@@ -150,34 +172,42 @@ impl Px4Link {
             phase: self.session.as_ref().map(|s| s.phase()),
             counters,
             codec,
+            serial: self.serial,
         }
     }
 
-    /// The status line's part; `unanswered`: the UDP port the plant sends to while PX4 has
-    /// not answered yet.
-    fn status(&self, plant: &Plant, codec: CodecCounters, unanswered: Option<u16>) -> Status {
+    /// The status line's part; `waiting`: what the plant waits for while its autopilot
+    /// has not answered (UDP) or is away (a serial device unplugged).
+    pub(super) fn status(
+        &self,
+        plant: &Plant,
+        codec: CodecCounters,
+        waiting: Option<String>,
+    ) -> Status {
         let s = self.stats(codec);
-        let who = match (s.phase, unanswered) {
-            (Some(_), Some(port)) => format!("sending to {port}, waiting for PX4"),
+        let who = match (s.phase, waiting) {
+            (Some(_), Some(waiting)) => waiting,
             (Some(Phase::Freewheel), None) => "PX4 connected, freewheeling".to_string(),
             (Some(Phase::Lockstep), None) => "PX4 lockstep".to_string(),
+            (Some(Phase::RealTime), None) => "PX4 in real time".to_string(),
             (None, _) => "waiting for PX4".to_string(),
         };
-        Status {
-            who,
-            figures: format!(
-                "steps {} | lockstep timeouts {} stale {} | drops px4 {} | NaN out {}",
-                plant.world().steps(),
-                s.counters.lockstep_timeouts,
-                s.counters.stale_actuators,
-                codec.errors(),
-                s.counters.non_finite_outputs,
-            ),
+        let mut figures = format!(
+            "steps {} | lockstep timeouts {} stale {} | drops px4 {} | NaN out {}",
+            plant.world().steps(),
+            s.counters.lockstep_timeouts,
+            s.counters.stale_actuators,
+            codec.errors(),
+            s.counters.non_finite_outputs,
+        );
+        if s.phase == Some(Phase::RealTime) {
+            figures += &s.serial.figures(&s.counters, &codec);
         }
+        Status { who, figures }
     }
 }
 
-/// The [`Protocol`] queries both transports answer alike: from the session, and from the
+/// The [`Protocol`] queries every PX4 transport answers alike: from the session, and from the
 /// counts of their decoder (`self.codec()`).
 macro_rules! px4_queries {
     () => {
@@ -208,10 +238,11 @@ macro_rules! px4_queries {
         }
 
         fn status(&self, plant: &Plant) -> Status {
-            self.link.status(plant, self.codec(), self.unanswered())
+            self.link.status(plant, self.codec(), self.waiting())
         }
     };
 }
+pub(super) use px4_queries;
 
 /// PX4 over TCP: the plant is the server on `4560 + N`, one connection at a time.
 #[derive(Debug)]
@@ -249,7 +280,7 @@ impl Px4Tcp {
     }
 
     /// A TCP connection is PX4 answering.
-    fn unanswered(&self) -> Option<u16> {
+    fn waiting(&self) -> Option<String> {
         None
     }
 }
@@ -347,8 +378,8 @@ impl Px4Udp {
         self.answered
     }
 
-    fn unanswered(&self) -> Option<u16> {
-        (!self.answered).then_some(self.port)
+    fn waiting(&self) -> Option<String> {
+        (!self.answered).then(|| format!("sending to {}, waiting for PX4", self.port))
     }
 
     /// A new session: sending, and waiting for PX4 to answer.
