@@ -333,3 +333,86 @@ fn unknown_commands_are_answered_unsupported_and_other_messages_ignored() {
     assert!(!s.on_message(&mut w, Duration::ZERO, &HDR, &other, &mut out));
     assert_eq!(s.counters.ignored_messages, 1);
 }
+
+/// HITL's session at wall time zero, one HIL_SENSOR per step.
+fn real_time() -> (Plant, Px4Session) {
+    let world = world_for(&RunConfig::default()).expect("quadx at home");
+    let plant = plant(world);
+    let s = Px4Session::real_time(&plant, Duration::ZERO, 1);
+    (plant, s)
+}
+
+/// In real time the wall clock steps the world, 4 ms a step; an actuator message sets
+/// the controls and steps nothing (no lockstep), and a request for HIL_STATE_QUATERNION is
+/// refused (on a board PX4 would take it as its own estimate).
+#[test]
+fn real_time_steps_by_the_wall_clock_and_actuators_only_set_the_controls() {
+    let (mut w, mut s) = real_time();
+    let mut out = Vec::new();
+    assert!(s.poll(&mut w, Duration::ZERO, &mut out));
+    assert!(!s.poll(&mut w, ms(3), &mut out));
+    let stepped = s.on_message(&mut w, ms(3), &HDR, &actuators(4000, 0.5, true), &mut out);
+    assert!(!stepped, "an actuator message does not step the world");
+    assert_eq!((w.world().steps(), s.phase()), (1, Phase::RealTime));
+    assert!(s.armed());
+    let req = MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+        command: MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+        param1: 115.0,
+        param2: 5000.0,
+        ..COMMAND_LONG_DATA::DEFAULT
+    });
+    s.on_message(&mut w, ms(3), &HDR, &req, &mut out);
+    assert_eq!(s.ground_truth_interval_us(), None);
+    assert_eq!(s.next_deadline(), ms(4));
+    assert!(s.poll(&mut w, ms(4), &mut out));
+    let t: Vec<u64> = sensors(&out).iter().map(|d| d.time_usec).collect();
+    assert_eq!(t, vec![4000, 8000]);
+    assert_eq!(s.counters.real_time_steps, 2);
+}
+
+/// A wake-up 36 ms late (a USB or scheduler latency spike) steps through the nine missed
+/// slots and the due one and sends ONE HIL_SENSOR, stamped at the end, whose
+/// accelerometer is the mean of the ten steps (at rest: -g on z, the noise averaged
+/// down); the next slot is back on the schedule, so no burst follows.
+#[test]
+fn a_late_wake_up_catches_up_in_one_sensor_message_without_a_burst() {
+    let (mut w, mut s) = real_time();
+    let mut out = Vec::new();
+    s.poll(&mut w, Duration::ZERO, &mut out);
+    out.clear();
+    assert!(s.poll(&mut w, ms(40), &mut out));
+    let sent = sensors(&out);
+    assert_eq!(sent.len(), 1, "one message, not a burst");
+    assert_eq!(w.world().steps(), 11);
+    assert_eq!(sent[0].time_usec, 44_000);
+    assert!((sent[0].zacc + 9.8).abs() < 0.2, "mean z accel {}", sent[0].zacc);
+    assert_eq!((s.counters.late_wakeups, s.counters.catch_up_steps), (1, 9));
+    assert_eq!(s.next_deadline(), ms(44));
+    out.clear();
+    assert!(!s.poll(&mut w, ms(43), &mut out));
+    assert!(s.poll(&mut w, ms(44), &mut out));
+    assert_eq!(sensors(&out).len(), 1);
+    assert_eq!(s.counters.dropped_steps, 0);
+}
+
+/// A stall of a second (a suspended process, not a latency spike): the message makes up
+/// for MAX_CATCH_UP (62 slots of 4 ms), the rest is counted as dropped and the schedule
+/// starts again from the present.
+#[test]
+fn a_stall_beyond_the_catch_up_limit_re_anchors_and_counts_the_steps_dropped() {
+    let (mut w, mut s) = real_time();
+    let mut out = Vec::new();
+    s.poll(&mut w, Duration::ZERO, &mut out);
+    out.clear();
+    assert!(s.poll(&mut w, ms(1004), &mut out));
+    assert_eq!(sensors(&out).len(), 1);
+    let most = (MAX_CATCH_UP.as_micros() / 4000) as u64;
+    assert_eq!(w.world().steps(), 1 + 1 + most);
+    assert_eq!(s.counters.dropped_steps, 250 - most);
+    assert_eq!(s.next_deadline(), ms(1008));
+    // the device away and back: the time away is not owed
+    s.resume(ms(5000));
+    out.clear();
+    assert!(s.poll(&mut w, ms(5000), &mut out));
+    assert_eq!(s.counters.late_wakeups, 1);
+}
