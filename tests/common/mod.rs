@@ -8,6 +8,8 @@
 #![allow(dead_code)]
 
 pub mod child_io;
+#[cfg(target_os = "linux")]
+pub mod fc;
 pub mod ground_fixtures;
 pub mod ports;
 pub mod propulsion_fixtures;

@@ -32,7 +32,7 @@
 use super::protocol::{Px4Link, px4_queries};
 use super::{Px4Counters, Px4Session, Px4Stats};
 use crate::config::ConfigError;
-use crate::link::codec::{CodecCounters, StreamDecoder};
+use crate::link::codec::{self, CodecCounters, StreamDecoder};
 use crate::link::gcs::LinkHealth;
 use crate::link::host::Hosted;
 use crate::link::plant::Plant;
@@ -47,6 +47,7 @@ use mavlink::dialects::common::{
     MavMessage,
 };
 use mavlink::{Message, MessageData};
+
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -63,6 +64,16 @@ const HIL_IDS: [u32; 8] = [
     HIL_OPTICAL_FLOW_DATA::ID,
     HIL_STATE_QUATERNION_DATA::ID,
 ];
+
+/// The message id of a whole frame (MAVLink 2: bytes 7..10; MAVLink 1: byte 5), decoded
+/// or not: a HIL frame the dialect refuses still never goes to the ground station.
+fn frame_id(frame: &[u8]) -> u32 {
+    match frame {
+        [codec::STX_V2, _, _, _, _, _, _, a, b, c, ..] => u32::from_le_bytes([*a, *b, *c, 0]),
+        [_, _, _, _, _, id, ..] => u32::from(*id),
+        _ => u32::MAX,
+    }
+}
 
 /// Bytes of one `HIL_SENSOR` frame on the line, at most: MAVLink 2's 10-byte header and
 /// 2-byte checksum around the payload.
@@ -244,17 +255,16 @@ impl Protocol for Px4Serial {
         let to_gcs = &mut self.to_gcs;
         let mut relayed = 0;
         self.decoder.push_frames(bytes, |frame, decoded| {
-            if let Some((h, m)) = &decoded {
-                if HIL_IDS.contains(&m.message_id()) {
-                    link.on_message(now, h, m, plant);
-                    return;
-                }
-                if let MavMessage::HEARTBEAT(_) = m {
-                    link.on_message(now, h, m, plant);
-                }
+            let hil = HIL_IDS.contains(&frame_id(frame));
+            if let Some((h, m)) = &decoded
+                && (hil || matches!(m, MavMessage::HEARTBEAT(_)))
+            {
+                link.on_message(now, h, m, plant);
             }
-            to_gcs.push(None, |b| b.extend_from_slice(frame));
-            relayed += 1;
+            if !hil {
+                to_gcs.push(None, |b| b.extend_from_slice(frame));
+                relayed += 1;
+            }
         });
         link.serial.frames_to_gcs += relayed;
         link.flush(out);
