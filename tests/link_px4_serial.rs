@@ -124,11 +124,15 @@ fn held(log: &Table, from_s: f64) -> (f64, f64, f64) {
 /// 60 s of a hover over the serial link at real time, the flight controller closing its
 /// loops on the sensors alone: the world's clock keeps the wall clock's (within 0.2 %:
 /// 120 ms over a minute, less than a loaded CI machine's scheduling can shift it and far
-/// below the 250 ms one message may make up for); HIL_SENSOR every 4 ms on average (within
-/// 0.2 %) with its 99th-percentile interval under 12 ms (three periods: a 2-core CI machine
-/// shared with the rest of the suite); HIL_GPS at the GPS model's 10 Hz (+-1 %); no step
-/// dropped, and the vehicle within 0.5 m of its start height and 3 deg of level from 5 s
-/// after arming on (the height loop settles in ~3 s). Figures go to stderr.
+/// below the 250 ms one message may make up for); HIL_SENSOR every 4 ms on average within
+/// 1 % (a wake-up late by a whole step carries two steps in one message, so on a busy
+/// machine the message rate sits a little under 250 Hz while the world's clock does not
+/// lose a step), its 99th-percentile interval under 12 ms (three periods: a 2-core CI
+/// machine shared with the rest of the suite), and no burst (fewer than 2 % of the
+/// intervals under 1 ms, which is what the stand-in's own late reads give); HIL_GPS at the
+/// GPS model's 10 Hz (+-1 %); no step dropped; the vehicle within 0.5 m of its start
+/// height and 3 deg of level from 5 s after arming on (the height loop settles in ~3 s).
+/// Figures go to stderr.
 #[test]
 fn a_hover_holds_60_s_at_real_time_with_hil_sensor_at_250_hz_and_hil_gps_at_10_hz() {
     let dir = scratch("hover");
@@ -156,6 +160,7 @@ fn a_hover_holds_60_s_at_real_time_with_hil_sensor_at_250_hz_and_hil_gps_at_10_h
         .map(|w| (w[1].0 - w[0].0).as_secs_f64() * 1e3)
         .collect();
     let mean_ms = intervals.iter().sum::<f64>() / intervals.len() as f64;
+    let bunched = intervals.iter().filter(|&&i| i < 1.0).count() as f64 / intervals.len() as f64;
     let p50 = percentile(&mut intervals, 0.5);
     let p99 = percentile(&mut intervals, 0.99);
     let max = *intervals.last().unwrap();
@@ -165,18 +170,20 @@ fn a_hover_holds_60_s_at_real_time_with_hil_sensor_at_250_hz_and_hil_gps_at_10_h
     let (dh, tilt, drift) = held(&table, 5.0);
     eprintln!(
         "HITL hover {wall_s:.1} s: HIL_SENSOR {} msgs, interval mean {mean_ms:.4} ms p50 \
-         {p50:.3} p99 {p99:.3} max {max:.3}; sim/wall {:.5}; HIL_GPS {gps_hz:.2} Hz; late \
+         {p50:.3} p99 {p99:.3} max {max:.3}, under 1 ms {:.2} %; sim/wall {:.5}; HIL_GPS {gps_hz:.2} Hz; late \
          wake-ups {} (+{} steps), dropped steps {}; height error {dh:.3} m, tilt {tilt:.2} \
          deg, drift {drift:.2} m",
         flight.sensors.len(),
+        bunched * 100.0,
         sim / wall,
         px4.counters.late_wakeups,
         px4.counters.catch_up_steps,
         px4.counters.dropped_steps,
     );
     assert!((sim / wall - 1.0).abs() < 2e-3, "sim {sim} s over wall {wall} s");
-    assert!((mean_ms / (DT_S * 1e3) - 1.0).abs() < 2e-3, "mean interval {mean_ms} ms");
+    assert!((mean_ms / (DT_S * 1e3) - 1.0).abs() < 1e-2, "mean interval {mean_ms} ms");
     assert!(p99 < 12.0, "p99 interval {p99} ms");
+    assert!(bunched < 0.02, "{} % of the intervals under 1 ms", bunched * 100.0);
     assert!((gps_hz / 10.0 - 1.0).abs() < 0.01, "HIL_GPS at {gps_hz} Hz");
     assert_eq!(px4.counters.dropped_steps, 0);
     assert_eq!(px4.phase, Some(Phase::RealTime));

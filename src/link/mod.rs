@@ -9,7 +9,8 @@
 //! # `sixdof run`
 //!
 //! ```text
-//! sixdof run [--airframe NAME|FILE] [--instance N] [--link px4-tcp|px4-udp|ardupilot-json]
+//! sixdof run [--airframe NAME|FILE] [--instance N]
+//!            [--link px4-tcp|px4-udp|ardupilot-json|px4-serial] [--serial DEVICE] [--baud RATE]
 //!            [--speed FACTOR|max] [--home LAT,LON,ALT_M] [--world FILE] [--seed N] [--gcs ADDR]
 //!            [--log FILE.csv] [--bind IP] [--lockstep-timeout-ms MS] [--quiet]
 //! ```
@@ -22,7 +23,9 @@
 //! |---|---|---|
 //! | `--airframe` | `quadx` | a built-in airframe (embedded in the binary, `sixdof check NAME` lists its figures) or a path to an airframe file |
 //! | `--instance N` | 0 | PX4's `-i N`: TCP port 4560+N, UDP port 14560+N, GCS system id 200+N (instances from 55 on wrap round, 255 is the GCS's own id); ArduPilot's `-I N`: UDP port 9002+10N |
-//! | `--link` | `px4-tcp` | `px4-tcp`: the plant listens on 4560+N and PX4 connects (PX4's default). `px4-udp`: PX4 binds 14560+N (`simulator_mavlink start -u`), the plant sends to it (log and status line: "sending to 14560+N, waiting for PX4" until PX4's first message, then connected). `ardupilot-json`: the plant binds UDP 9002+10N for ArduPilot's `--model JSON` and answers each servo packet to its source (see [`ardupilot`]) |
+//! | `--link` | `px4-tcp` | `px4-tcp`: the plant listens on 4560+N and PX4 connects (PX4's default). `px4-udp`: PX4 binds 14560+N (`simulator_mavlink start -u`), the plant sends to it (log and status line: "sending to 14560+N, waiting for PX4" until PX4's first message, then connected). `ardupilot-json`: the plant binds UDP 9002+10N for ArduPilot's `--model JSON` and answers each servo packet to its source (see [`ardupilot`]). `px4-serial`: HITL, PX4 on a flight controller at `--serial`, in real time (no lockstep), the plant its gateway to `--gcs` ([`px4::Px4Serial`], docs/px4-hil.md, Hardware in the loop) |
+//! | `--serial` | none | `px4-serial`: the flight controller's serial device (`/dev/ttyACM0` for its USB port, a UART adapter's `/dev/ttyUSB0` on a TELEM port), opened raw and exclusive ([`serial`]); a missing or busy device stops the run with exit 1, naming it and the OS error; one that goes away holds the world until it is back |
+//! | `--baud` | 921600 | `px4-serial`: the device's rate, one of [`serial::BAUD_RATES`] (PX4's `SER_TELn_BAUD` values among them; a USB port ignores it). HIL_SENSOR goes every step (250 Hz) when it fits half the line, else every n-th step ([`px4::sensor_interval_steps`]) |
 //! | `--speed` | 1 | a multiple of real time, or `max`: as fast as PX4 answers. Give PX4 the same factor (`PX4_SIM_SPEED_FACTOR`) so its failsafe timeouts scale. ArduPilot paces its own lockstep (`SIM_SPEEDUP`): ignored with `ardupilot-json` |
 //! | `--home` | `47.397742,8.545594,488` | start position, deg, deg, m above the WGS-84 ellipsoid; the vehicle starts at rest on its gear (or launch cradle) there (flat Earth) |
 //! | `--world` | none | a world file: the environment (wind, ...) and parameters, and where and how the vehicle starts (in the air too) when it has an `[initial]` (else at `--home`); a scenario file works too; see below |
@@ -113,6 +116,7 @@
 //! | [`params`] | the MAVLink parameter protocol for the simulation parameters, pure |
 //! | [`registry`] | the list of protocols: `--link` names, statistics and start-up generated from it |
 //! | [`transport`] | the sockets, thin: bytes in and out, blocking on the autopilot's |
+//! | [`serial`] | a flight controller's serial device: raw, exclusive, non-blocking writes, reopened after a hang-up |
 //!
 //! A new autopilot protocol is one module implementing [`Protocol`], [`Hosted`] and
 //! [`Registered`] (its `--link` name, socket, and the world it drives), and its line in the
