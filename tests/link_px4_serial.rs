@@ -10,11 +10,11 @@
 
 mod common;
 
+use common::Table;
 use common::fc::{Cable, FakeFc, Hover, Received};
 use common::ports::{free_udp_port, instance};
 use common::px4::actuators;
 use common::px4_plant::hover_command;
-use common::Table;
 use mavlink::dialects::common::{
     COMMAND_LONG_DATA, HIL_SENSOR_DATA, MavCmd, MavMessage, MavSeverity, PARAM_REQUEST_READ_DATA,
     STATUSTEXT_DATA,
@@ -114,7 +114,10 @@ fn held(log: &Table, from_s: f64) -> (f64, f64, f64) {
     let mut worst = (0.0f64, 0.0f64);
     for r in log.rows.iter().filter(|r| r[t] >= from_s) {
         worst.0 = worst.0.max((r[down] - start).abs());
-        let tilt = (r[phi].cos() * r[theta].cos()).clamp(-1.0, 1.0).acos().to_degrees();
+        let tilt = (r[phi].cos() * r[theta].cos())
+            .clamp(-1.0, 1.0)
+            .acos()
+            .to_degrees();
         worst.1 = worst.1.max(tilt);
     }
     let last = log.rows.last().unwrap();
@@ -180,17 +183,30 @@ fn a_hover_holds_60_s_at_real_time_with_hil_sensor_at_250_hz_and_hil_gps_at_10_h
         px4.counters.catch_up_steps,
         px4.counters.dropped_steps,
     );
-    assert!((sim / wall - 1.0).abs() < 2e-3, "sim {sim} s over wall {wall} s");
-    assert!((mean_ms / (DT_S * 1e3) - 1.0).abs() < 1e-2, "mean interval {mean_ms} ms");
+    assert!(
+        (sim / wall - 1.0).abs() < 2e-3,
+        "sim {sim} s over wall {wall} s"
+    );
+    assert!(
+        (mean_ms / (DT_S * 1e3) - 1.0).abs() < 1e-2,
+        "mean interval {mean_ms} ms"
+    );
     assert!(p99 < 12.0, "p99 interval {p99} ms");
-    assert!(bunched < 0.02, "{} % of the intervals under 1 ms", bunched * 100.0);
+    assert!(
+        bunched < 0.02,
+        "{} % of the intervals under 1 ms",
+        bunched * 100.0
+    );
     assert!((gps_hz / 10.0 - 1.0).abs() < 0.01, "HIL_GPS at {gps_hz} Hz");
     assert_eq!(px4.counters.dropped_steps, 0);
     assert_eq!(px4.phase, Some(Phase::RealTime));
     assert!(stats.armed || hover.armed, "the flight controller armed");
     assert_eq!(px4.counters.lockstep_steps, 0, "no lockstep in HITL");
     assert!(table.rows.last().unwrap()[table.col("t_s")] > 59.0);
-    assert!(dh < 0.5 && tilt < 3.0, "height error {dh} m, tilt {tilt} deg");
+    assert!(
+        dh < 0.5 && tilt < 3.0,
+        "height error {dh} m, tilt {tilt} deg"
+    );
 }
 
 /// The plant as the flight controller's gateway (jMAVSim's role): the board's STATUSTEXT
@@ -203,7 +219,8 @@ fn the_flight_controller_and_the_ground_station_talk_through_the_plant_both_ways
     let dir = scratch("gcs");
     let cable = Cable::plugged(&dir);
     let gcs = UdpSocket::bind(("127.0.0.1", free_udp_port())).expect("the GCS port");
-    gcs.set_read_timeout(Some(Duration::from_millis(20))).unwrap();
+    gcs.set_read_timeout(Some(Duration::from_millis(20)))
+        .unwrap();
     let cfg = RunConfig {
         gcs: Some(gcs.local_addr().unwrap()),
         ..hitl(&cable.device)
@@ -258,12 +275,27 @@ fn the_flight_controller_and_the_ground_station_talk_through_the_plant_both_ways
     }
     let stats = plant.stop().unwrap();
     let serial = stats.px4().serial;
-    eprintln!("relayed fc>gcs {} gcs>fc {}", serial.frames_to_gcs, serial.frames_from_gcs);
-    assert!(gcs_got_text, "the board's STATUSTEXT reached the GCS unchanged");
-    assert!(fc_got_command, "the GCS's COMMAND_LONG reached the board unchanged");
-    assert!(gcs_got_param, "the plant answered its own parameter request");
+    eprintln!(
+        "relayed fc>gcs {} gcs>fc {}",
+        serial.frames_to_gcs, serial.frames_from_gcs
+    );
+    assert!(
+        gcs_got_text,
+        "the board's STATUSTEXT reached the GCS unchanged"
+    );
+    assert!(
+        fc_got_command,
+        "the GCS's COMMAND_LONG reached the board unchanged"
+    );
+    assert!(
+        gcs_got_param,
+        "the plant answered its own parameter request"
+    );
     assert!(!gcs_got_hil, "a HIL message went to the GCS");
-    assert!(!fc_got_param, "the plant's own parameter request went to the board");
+    assert!(
+        !fc_got_param,
+        "the plant's own parameter request went to the board"
+    );
     assert!(serial.frames_to_gcs > 0 && serial.frames_from_gcs > 0);
 }
 
@@ -294,8 +326,15 @@ fn a_cable_pulled_mid_flight_holds_the_world_and_it_goes_on_when_plugged_again()
     std::thread::sleep(Duration::from_secs(1));
     let still = plant.stats();
     assert_eq!(away.px4().serial.hangups, 1, "the hang-up seen");
-    assert_eq!(still.total_steps, away.total_steps, "the world held while away");
-    assert_eq!(still.px4().phase, Some(Phase::RealTime), "the session stays");
+    assert_eq!(
+        still.total_steps, away.total_steps,
+        "the world held while away"
+    );
+    assert_eq!(
+        still.px4().phase,
+        Some(Phase::RealTime),
+        "the session stays"
+    );
 
     fc.cable.plug();
     fc.decoder.clear();
@@ -303,19 +342,38 @@ fn a_cable_pulled_mid_flight_holds_the_world_and_it_goes_on_when_plugged_again()
     fly(&mut fc, &mut hover, Duration::from_secs(3), &mut after);
     let stats = plant.stop().unwrap();
     let last_before = before.sensors.last().unwrap().1;
-    let first_after = after.sensors.first().expect("sensors again after the replug").1;
+    let first_after = after
+        .sensors
+        .first()
+        .expect("sensors again after the replug")
+        .1;
     let gap_s = (first_after - last_before) as f64 * 1e-6;
+    let px4 = stats.px4();
     eprintln!(
-        "replug: {} sensors before, {} after, simulated gap {gap_s:.3} s",
+        "replug: {} sensors before, {} after, simulated gap {gap_s:.3} s; late wake-ups {}, \
+         dropped steps {}",
         before.sensors.len(),
-        after.sensors.len()
+        after.sensors.len(),
+        px4.counters.late_wakeups,
+        px4.counters.dropped_steps,
+    );
+    assert_eq!(
+        px4.counters.dropped_steps, 0,
+        "the time away is not owed, nor dropped"
     );
     assert_eq!(stats.px4().serial.reopens, 1);
     assert!(gap_s < 0.1, "the world jumped {gap_s} s across the replug");
-    assert!(after.sensors.len() > 600, "{} sensors in 3 s", after.sensors.len());
+    assert!(
+        after.sensors.len() > 600,
+        "{} sensors in 3 s",
+        after.sensors.len()
+    );
     let table = Table::parse(&std::fs::read_to_string(&log).unwrap());
     let (dh, tilt, _) = held(&table, 0.0);
-    assert!(dh < 0.5 && tilt < 5.0, "height error {dh} m, tilt {tilt} deg");
+    assert!(
+        dh < 0.5 && tilt < 5.0,
+        "height error {dh} m, tilt {tilt} deg"
+    );
 }
 
 /// A small deterministic generator for the noise (xorshift64).
@@ -405,7 +463,10 @@ fn a_missing_or_busy_device_exits_1_naming_it_and_the_os_error() {
             .args(args)
             .output()
             .expect("sixdof runs");
-        (out.status.code(), String::from_utf8_lossy(&out.stderr).to_string())
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stderr).to_string(),
+        )
     };
     let (code, err) = run(&["--serial", "/dev/ttyACM_NO_SUCH_BOARD"]);
     assert_eq!(code, Some(1), "{err}");
@@ -418,7 +479,10 @@ fn a_missing_or_busy_device_exits_1_naming_it_and_the_os_error() {
     let _held = SerialPort::open(&slave, 921600).expect("the pty opens");
     let (code, err) = run(&["--serial", slave.to_str().unwrap()]);
     assert_eq!(code, Some(1), "{err}");
-    assert!(err.contains(slave.to_str().unwrap()) && err.contains("busy"), "{err}");
+    assert!(
+        err.contains(slave.to_str().unwrap()) && err.contains("busy"),
+        "{err}"
+    );
 
     let (code, err) = run(&[]);
     assert_eq!(code, Some(2), "{err}");

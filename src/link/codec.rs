@@ -763,7 +763,9 @@ mod tests {
         let mut d = StreamDecoder::new();
         let mut got: Vec<(Vec<u8>, bool)> = Vec::new();
         for chunk in stream.chunks(7) {
-            d.push_frames(chunk, |bytes, frame| got.push((bytes.to_vec(), frame.is_some())));
+            d.push_frames(chunk, |bytes, frame| {
+                got.push((bytes.to_vec(), frame.is_some()))
+            });
         }
         assert_eq!(
             got,

@@ -150,9 +150,9 @@ impl LinkStats {
     /// The PX4 link's figures (all zero on another link).
     pub fn px4(&self) -> Px4Stats {
         match self.autopilot {
-            AutopilotStats::Px4Tcp(s) | AutopilotStats::Px4Udp(s) | AutopilotStats::Px4Serial(s) => {
-                s
-            }
+            AutopilotStats::Px4Tcp(s)
+            | AutopilotStats::Px4Udp(s)
+            | AutopilotStats::Px4Serial(s) => s,
             _ => Px4Stats::default(),
         }
     }

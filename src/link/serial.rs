@@ -32,8 +32,8 @@ use std::time::{Duration, Instant};
 /// PX4's `SER_TELn_BAUD` offers 57600, 115200, 230400, 460800, 500000, 921600, 1000000,
 /// 1500000 and 3000000 among them).
 pub const BAUD_RATES: &[u32] = &[
-    9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, 576000, 921600, 1000000,
-    1152000, 1500000, 2000000, 2500000, 3000000,
+    9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, 576000, 921600, 1000000, 1152000,
+    1500000, 2000000, 2500000, 3000000,
 ];
 
 /// The default rate: what PX4's HITL documentation runs jMAVSim at (`-b 921600`).
@@ -222,7 +222,10 @@ mod device {
 
     /// `what` failed on `path`: the OS error, with the device named.
     fn failed(path: &Path, what: &str, e: io::Error) -> io::Error {
-        io::Error::new(e.kind(), format!("serial device {}: {what}: {e}", path.display()))
+        io::Error::new(
+            e.kind(),
+            format!("serial device {}: {what}: {e}", path.display()),
+        )
     }
 
     impl SerialDevice {
@@ -279,7 +282,11 @@ mod device {
             // SAFETY: a valid descriptor and a termios filled in above.
             if unsafe { libc::tcsetattr(raw, libc::TCSANOW, &tio) } != 0 {
                 let e = io::Error::last_os_error();
-                return Err(failed(path, &format!("cannot set raw mode at {baud} baud"), e));
+                return Err(failed(
+                    path,
+                    &format!("cannot set raw mode at {baud} baud"),
+                    e,
+                ));
             }
             // SAFETY: ioctl without an argument and tcflush on a valid descriptor; a driver
             // that refuses exclusive mode still works, so the result is not checked.
@@ -333,8 +340,7 @@ mod device {
                     return Err("end of file (the device hung up)".into());
                 }
                 let e = io::Error::last_os_error();
-                if e.kind() != io::ErrorKind::WouldBlock && e.kind() != io::ErrorKind::Interrupted
-                {
+                if e.kind() != io::ErrorKind::WouldBlock && e.kind() != io::ErrorKind::Interrupted {
                     return Err(format!("read error: {e}"));
                 }
             }
@@ -370,7 +376,8 @@ mod device {
             while at < bytes.len() {
                 let rest = &bytes[at..];
                 // SAFETY: writing from a slice of its own length.
-                let r = unsafe { libc::write(self.fd.as_raw_fd(), rest.as_ptr().cast(), rest.len()) };
+                let r =
+                    unsafe { libc::write(self.fd.as_raw_fd(), rest.as_ptr().cast(), rest.len()) };
                 if r >= 0 {
                     at += r as usize;
                     continue;
@@ -401,7 +408,10 @@ mod unsupported {
         pub fn open(path: &Path, _baud: u32) -> io::Result<SerialDevice> {
             Err(io::Error::new(
                 io::ErrorKind::Unsupported,
-                format!("serial device {}: serial links run on Linux only", path.display()),
+                format!(
+                    "serial device {}: serial links run on Linux only",
+                    path.display()
+                ),
             ))
         }
 
@@ -510,13 +520,19 @@ mod tests {
         let e = SerialPort::open(missing, 921600).unwrap_err();
         assert_eq!(e.kind(), io::ErrorKind::NotFound);
         let text = e.to_string();
-        assert!(text.contains("/dev/ttyNO_SUCH_DEVICE_9") && text.contains("os error 2"), "{text}");
+        assert!(
+            text.contains("/dev/ttyNO_SUCH_DEVICE_9") && text.contains("os error 2"),
+            "{text}"
+        );
 
         let file = std::env::temp_dir().join(format!("sixdof-not-a-tty-{}", std::process::id()));
         std::fs::write(&file, b"x").unwrap();
         let text = SerialPort::open(&file, 921600).unwrap_err().to_string();
         let _ = std::fs::remove_file(&file);
-        assert!(text.contains("not a serial device") && text.contains("os error 25"), "{text}");
+        assert!(
+            text.contains("not a serial device") && text.contains("os error 25"),
+            "{text}"
+        );
 
         let (_master, path) = pty();
         let _first = SerialPort::open(&path, 921600).expect("the pty opens");
@@ -543,6 +559,9 @@ mod tests {
             }
         }
         assert!(refused > 0, "a pty's queue holds less than 1 MB");
-        assert!(t0.elapsed() < Duration::from_secs(1), "sending never blocks");
+        assert!(
+            t0.elapsed() < Duration::from_secs(1),
+            "sending never blocks"
+        );
     }
 }

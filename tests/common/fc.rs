@@ -16,8 +16,8 @@
 
 use super::px4::actuators;
 use mavlink::dialects::common::{
-    HEARTBEAT_DATA, HIL_GPS_DATA, HIL_SENSOR_DATA, MavAutopilot, MavMessage, MavModeFlag,
-    MavState, MavType,
+    HEARTBEAT_DATA, HIL_GPS_DATA, HIL_SENSOR_DATA, MavAutopilot, MavMessage, MavModeFlag, MavState,
+    MavType,
 };
 use sixdof::link::codec::{Encoder, StreamDecoder};
 use std::collections::VecDeque;
@@ -312,8 +312,8 @@ impl Hover {
         }
         let [phi, theta, psi] = self.euler;
         // height: baro blended with the vertical specific force (complementary, 1.5 rad/s)
-        let f_down = -theta.sin() * f[0] + phi.sin() * theta.cos() * f[1]
-            + phi.cos() * theta.cos() * f[2];
+        let f_down =
+            -theta.sin() * f[0] + phi.sin() * theta.cos() * f[1] + phi.cos() * theta.cos() * f[2];
         let a_up = -f_down - self.gravity;
         let (k1, k2) = (3.0, 2.25);
         let err = baro - self.h;

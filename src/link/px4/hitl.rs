@@ -26,8 +26,9 @@
 //!   [`CodecCounters::crc_errors`]); the decoder resynchronises on the next STX.
 //!
 //! May use: its session ([`super`]), the rest of [`crate::link`] (the codec, the plant, the
-//! protocol trait, the registry, the serial device's rates in [`crate::link::serial`]) and
-//! [`crate::sim`] (the world it drives).
+//! protocol trait, the registry, the serial device's rates in [`crate::link::serial`]),
+//! [`crate::config`] (the error of a missing `--serial`) and [`crate::sim`] (the world it
+//! drives).
 
 use super::protocol::{Px4Link, px4_queries};
 use super::{Px4Counters, Px4Session, Px4Stats};
@@ -43,8 +44,7 @@ use crate::link::{RunConfig, RunError, world_for};
 use crate::sim::World;
 use mavlink::dialects::common::{
     HIL_ACTUATOR_CONTROLS_DATA, HIL_CONTROLS_DATA, HIL_GPS_DATA, HIL_OPTICAL_FLOW_DATA,
-    HIL_RC_INPUTS_RAW_DATA, HIL_SENSOR_DATA, HIL_STATE_QUATERNION_DATA,
-    MavMessage,
+    HIL_RC_INPUTS_RAW_DATA, HIL_SENSOR_DATA, HIL_STATE_QUATERNION_DATA, MavMessage,
 };
 use mavlink::{Message, MessageData};
 
@@ -315,7 +315,10 @@ mod tests {
             let line = f64::from(baud) / 10.0;
             assert!(load <= SENSOR_SHARE * line, "{baud}: {load} B/s");
             let faster = HIL_SENSOR_FRAME_BYTES as f64 / (dt * (n - 1).max(1) as f64);
-            assert!(n == 1 || faster > SENSOR_SHARE * line, "{baud}: {n} is not the fewest");
+            assert!(
+                n == 1 || faster > SENSOR_SHARE * line,
+                "{baud}: {n} is not the fewest"
+            );
         }
         assert_eq!(sensor_interval_steps(dt, 57600), 7);
     }

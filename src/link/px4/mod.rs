@@ -262,7 +262,7 @@ impl Px4Session {
         let mut s = Px4Session::new(plant, now);
         s.phase = Phase::RealTime;
         s.emit_every = emit_every.max(1);
-        s.emit_period = s.emit_period * s.emit_every as u32;
+        s.emit_period *= s.emit_every as u32;
         s
     }
 
@@ -516,7 +516,9 @@ impl Px4Session {
                 let interval = c.param2;
                 // on a board, PX4 takes HIL_STATE_QUATERNION as its own estimate
                 let ground_truth = self.phase != Phase::RealTime;
-                if ground_truth && id == HIL_STATE_QUATERNION_DATA::ID as f32 && interval.is_finite()
+                if ground_truth
+                    && id == HIL_STATE_QUATERNION_DATA::ID as f32
+                    && interval.is_finite()
                 {
                     self.ground_truth_interval_us = if interval < 0.0 {
                         None

@@ -385,7 +385,11 @@ fn a_late_wake_up_catches_up_in_one_sensor_message_without_a_burst() {
     assert_eq!(sent.len(), 1, "one message, not a burst");
     assert_eq!(w.world().steps(), 11);
     assert_eq!(sent[0].time_usec, 44_000);
-    assert!((sent[0].zacc + 9.8).abs() < 0.2, "mean z accel {}", sent[0].zacc);
+    assert!(
+        (sent[0].zacc + 9.8).abs() < 0.2,
+        "mean z accel {}",
+        sent[0].zacc
+    );
     assert_eq!((s.counters.late_wakeups, s.counters.catch_up_steps), (1, 9));
     assert_eq!(s.next_deadline(), ms(44));
     out.clear();
