@@ -64,6 +64,19 @@ fn start(cfg: RunConfig) -> PlantHandle {
     link::spawn(cfg).expect("the plant opens the pty")
 }
 
+/// A plant holding quadx in the air (logged), the board on its cable, its hover controller.
+fn airborne(name: &str) -> (PlantHandle, FakeFc, Hover, PathBuf) {
+    let dir = scratch(name);
+    let cable = Cable::plugged(&dir);
+    let log = dir.join("flight.csv");
+    let plant = start(RunConfig {
+        world: Some(airborne_world(&dir)),
+        log: Some(log.clone()),
+        ..hitl(&cable.device)
+    });
+    (plant, FakeFc::new(cable), Hover::new(hover_command()), log)
+}
+
 /// What one stretch of flying saw.
 #[derive(Default)]
 struct Flight {
@@ -138,16 +151,7 @@ fn held(log: &Table, from_s: f64) -> (f64, f64, f64) {
 /// Figures go to stderr.
 #[test]
 fn a_hover_holds_60_s_at_real_time_with_hil_sensor_at_250_hz_and_hil_gps_at_10_hz() {
-    let dir = scratch("hover");
-    let cable = Cable::plugged(&dir);
-    let log = dir.join("hitl.csv");
-    let plant = start(RunConfig {
-        world: Some(airborne_world(&dir)),
-        log: Some(log.clone()),
-        ..hitl(&cable.device)
-    });
-    let mut fc = FakeFc::new(cable);
-    let mut hover = Hover::new(hover_command());
+    let (plant, mut fc, mut hover, log) = airborne("hover");
     let mut flight = Flight::default();
     let t0 = Instant::now();
     fly(&mut fc, &mut hover, Duration::from_secs(60), &mut flight);
@@ -306,16 +310,7 @@ fn the_flight_controller_and_the_ground_station_talk_through_the_plant_both_ways
 /// owed), and the hover goes on within 0.5 m of its height.
 #[test]
 fn a_cable_pulled_mid_flight_holds_the_world_and_it_goes_on_when_plugged_again() {
-    let dir = scratch("replug");
-    let cable = Cable::plugged(&dir);
-    let log = dir.join("replug.csv");
-    let plant = start(RunConfig {
-        world: Some(airborne_world(&dir)),
-        log: Some(log.clone()),
-        ..hitl(&cable.device)
-    });
-    let mut fc = FakeFc::new(cable);
-    let mut hover = Hover::new(hover_command());
+    let (plant, mut fc, mut hover, log) = airborne("replug");
     let mut before = Flight::default();
     fly(&mut fc, &mut hover, Duration::from_secs(3), &mut before);
     assert!(hover.armed);

@@ -23,6 +23,9 @@
 //! while that buffer is not empty, new bytes are refused ([`SerialDevice::send`] returns
 //! false) rather than queued behind stale ones: a sensor message that cannot go now is worth
 //! nothing later.
+//!
+//! [`openpty`] makes a pseudo-terminal pair: its slave is a serial device as far as this
+//! module can tell (what the HITL tests open in place of a board).
 
 use std::io;
 use std::path::{Path, PathBuf};
@@ -175,7 +178,7 @@ impl SerialPort {
 }
 
 #[cfg(target_os = "linux")]
-pub use device::SerialDevice;
+pub use device::{SerialDevice, openpty};
 
 #[cfg(not(target_os = "linux"))]
 pub use unsupported::SerialDevice;
@@ -218,6 +221,35 @@ mod device {
             3000000 => libc::B3000000,
             _ => return None,
         })
+    }
+
+    /// A pseudo-terminal pair: the master (what plays the flight controller: a stand-in,
+    /// a bridge to another simulator) and the slave's path (what `--serial` opens).
+    pub fn openpty() -> io::Result<(OwnedFd, std::path::PathBuf)> {
+        let (mut master, mut slave) = (0, 0);
+        let mut name = [0 as libc::c_char; 64];
+        // SAFETY: openpty writes two descriptors and the slave's name (64 bytes is more
+        // than the kernel's pty names need).
+        let r = unsafe {
+            libc::openpty(
+                &mut master,
+                &mut slave,
+                name.as_mut_ptr(),
+                std::ptr::null(),
+                std::ptr::null(),
+            )
+        };
+        if r != 0 {
+            return Err(io::Error::last_os_error());
+        }
+        // SAFETY: both descriptors were just opened and are owned by nothing else; the
+        // slave is closed (whoever plays the plant opens it by its path).
+        let (master, _slave) =
+            unsafe { (OwnedFd::from_raw_fd(master), OwnedFd::from_raw_fd(slave)) };
+        // SAFETY: NUL-terminated by openpty.
+        let name = unsafe { std::ffi::CStr::from_ptr(name.as_ptr()) };
+        let path = std::path::PathBuf::from(std::ffi::OsStr::from_bytes(name.to_bytes()));
+        Ok((master, path))
     }
 
     /// `what` failed on `path`: the OS error, with the device named.
@@ -428,31 +460,10 @@ mod unsupported {
 #[cfg(all(test, target_os = "linux"))]
 mod tests {
     use super::*;
-    use std::os::fd::{FromRawFd, OwnedFd};
+    use std::os::fd::OwnedFd;
 
-    /// A pseudo-terminal pair: the master (the far end) and the slave's path.
     fn pty() -> (OwnedFd, PathBuf) {
-        let (mut master, mut slave) = (0, 0);
-        let mut name = [0 as libc::c_char; 64];
-        // SAFETY: openpty writes two descriptors and the slave's name (64 bytes is more
-        // than the kernel's pty names).
-        let r = unsafe {
-            libc::openpty(
-                &mut master,
-                &mut slave,
-                name.as_mut_ptr(),
-                std::ptr::null(),
-                std::ptr::null(),
-            )
-        };
-        assert_eq!(r, 0, "openpty: {}", io::Error::last_os_error());
-        // SAFETY: the slave's descriptor is ours; the plant opens the slave by its path.
-        unsafe { libc::close(slave) };
-        // SAFETY: NUL-terminated by openpty.
-        let name = unsafe { std::ffi::CStr::from_ptr(name.as_ptr()) };
-        let path = PathBuf::from(name.to_str().expect("a UTF-8 pty name"));
-        // SAFETY: the master's descriptor is ours.
-        (unsafe { OwnedFd::from_raw_fd(master) }, path)
+        openpty().expect("a pseudo-terminal pair")
     }
 
     fn write_fd(fd: &OwnedFd, bytes: &[u8]) {

@@ -21,33 +21,13 @@ use mavlink::dialects::common::{
 };
 use sixdof::link::codec::{Encoder, StreamDecoder};
 use std::collections::VecDeque;
-use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
+use std::os::fd::{AsRawFd, OwnedFd};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// A pseudo-terminal pair: the master (the flight controller's end) and the slave's path.
 pub fn openpty() -> (OwnedFd, PathBuf) {
-    let (mut master, mut slave) = (0, 0);
-    let mut name = [0 as libc::c_char; 64];
-    // SAFETY: openpty writes two descriptors and the slave's name (64 bytes is more than
-    // the kernel's pty names need).
-    let r = unsafe {
-        libc::openpty(
-            &mut master,
-            &mut slave,
-            name.as_mut_ptr(),
-            std::ptr::null(),
-            std::ptr::null(),
-        )
-    };
-    assert_eq!(r, 0, "openpty: {}", std::io::Error::last_os_error());
-    // SAFETY: the slave's descriptor is ours; the plant opens the slave by its path.
-    unsafe { libc::close(slave) };
-    // SAFETY: NUL-terminated by openpty.
-    let name = unsafe { std::ffi::CStr::from_ptr(name.as_ptr()) };
-    let path = PathBuf::from(name.to_str().expect("a UTF-8 pty name"));
-    // SAFETY: the master's descriptor is ours alone.
-    (unsafe { OwnedFd::from_raw_fd(master) }, path)
+    sixdof::link::serial::openpty().expect("a pseudo-terminal pair")
 }
 
 /// The cable between the flight controller and the plant (module documentation).
