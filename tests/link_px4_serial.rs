@@ -141,14 +141,16 @@ fn held(log: &Table, from_s: f64) -> (f64, f64, f64) {
 /// loops on the sensors alone: the world's clock keeps the wall clock's (within 0.2 %:
 /// 120 ms over a minute, less than a loaded CI machine's scheduling can shift it and far
 /// below the 250 ms one message may make up for); HIL_SENSOR every 4 ms on average within
-/// 1 % (a wake-up late by a whole step carries two steps in one message, so on a busy
-/// machine the message rate sits a little under 250 Hz while the world's clock does not
-/// lose a step), its 99th-percentile interval under 12 ms (three periods: a 2-core CI
-/// machine shared with the rest of the suite), and no burst (fewer than 2 % of the
-/// intervals under 1 ms, which is what the stand-in's own late reads give); HIL_GPS at the
-/// GPS model's 10 Hz (+-1 %); no step dropped; the vehicle within 0.5 m of its start
-/// height and 3 deg of level from 5 s after arming on (the height loop settles in ~3 s).
-/// Figures go to stderr.
+/// 5 % (a wake-up late by whole steps carries them in one message, so on a busy machine
+/// the message rate sits under 250 Hz while the world's clock does not lose a step: 4.008
+/// ms on an idle machine, 4.072 ms with three other builds running), its 99th-percentile
+/// interval under 12 ms (three periods: a 2-core CI machine shared with the rest of the
+/// suite); HIL_GPS at the GPS model's 10 Hz (+-1 %); no step dropped; the vehicle within
+/// 0.5 m of its start height and 3 deg of level from 5 s after arming on (the height loop
+/// settles in ~3 s). That a late wake-up sends one message, not a burst, is the unit test
+/// `a_late_wake_up_catches_up_in_one_sensor_message_without_a_burst` (fake time): here the
+/// intervals under 1 ms are reported, not bounded, since the stand-in's own late reads
+/// make them too. Figures go to stderr.
 #[test]
 fn a_hover_holds_60_s_at_real_time_with_hil_sensor_at_250_hz_and_hil_gps_at_10_hz() {
     let (plant, mut fc, mut hover, log) = airborne("hover");
@@ -192,15 +194,10 @@ fn a_hover_holds_60_s_at_real_time_with_hil_sensor_at_250_hz_and_hil_gps_at_10_h
         "sim {sim} s over wall {wall} s"
     );
     assert!(
-        (mean_ms / (DT_S * 1e3) - 1.0).abs() < 1e-2,
+        (mean_ms / (DT_S * 1e3) - 1.0).abs() < 5e-2,
         "mean interval {mean_ms} ms"
     );
     assert!(p99 < 12.0, "p99 interval {p99} ms");
-    assert!(
-        bunched < 0.02,
-        "{} % of the intervals under 1 ms",
-        bunched * 100.0
-    );
     assert!((gps_hz / 10.0 - 1.0).abs() < 0.01, "HIL_GPS at {gps_hz} Hz");
     assert_eq!(px4.counters.dropped_steps, 0);
     assert_eq!(px4.phase, Some(Phase::RealTime));

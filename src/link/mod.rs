@@ -85,7 +85,7 @@
 //! messages, MAVLink frames dropped), the GCS's dropped frames, the controls the world's
 //! channel sanitiser rejected, the last parameter change. Logs use `tracing`
 //! (`RUST_LOG=sixdof=debug` for more). Ctrl-C stops the plant. Exit codes: 0 stopped, 1 a
-//! socket failed, 2 bad input.
+//! socket or the serial device failed (missing or busy too), 2 bad input.
 //!
 //! Starting PX4 against it (docs/px4-hil.md, Starting PX4 against sixdof):
 //! `cd PX4-Autopilot/build/px4_sitl_default/rootfs && PX4_SYS_AUTOSTART=10016 ../bin/px4 -d`
