@@ -159,7 +159,16 @@ fn on_test_ports(cmd: &str, gcs_ports: &mut BTreeMap<u16, u16>) -> Vec<String> {
 }
 
 fn run_example(dir: &Path, cmd: &str) {
-    let args = on_test_ports(cmd, &mut BTreeMap::new());
+    let mut args = on_test_ports(cmd, &mut BTreeMap::new());
+    // a flight controller's serial device: a pseudo-terminal, held open while it runs
+    let _board = match args.iter().position(|a| a == "--serial") {
+        Some(k) => {
+            let (master, slave) = sixdof::link::serial::openpty().expect("a pty pair");
+            args[k + 1] = slave.display().to_string();
+            Some(master)
+        }
+        None => None,
+    };
     let mut child = Command::new(env!("CARGO_BIN_EXE_sixdof"))
         .args(&args)
         .current_dir(dir)
