@@ -14,7 +14,9 @@
 //!
 //! A GCS works beside every protocol: telemetry and the simulation parameters always;
 //! manual control only while the protocol allows it (PX4 with no autopilot connected;
-//! never on the ArduPilot link, where ArduPilot flies).
+//! never on the ArduPilot link, where ArduPilot flies). A relaying protocol (HITL) also
+//! passes MAVLink between the autopilot and the GCS ([`Protocol::relay_to_gcs`],
+//! [`Protocol::relay_from_gcs`]).
 //!
 //! With a key (`--gcs-key`), every frame sent to the GCS is signed and every frame received
 //! is checked before the GCS view or the parameter protocol sees it ([`super::signing`]):
@@ -160,7 +162,9 @@ impl LinkStats {
     /// The PX4 link's figures (all zero on another link).
     pub fn px4(&self) -> Px4Stats {
         match self.autopilot {
-            AutopilotStats::Px4Tcp(s) | AutopilotStats::Px4Udp(s) => s,
+            AutopilotStats::Px4Tcp(s)
+            | AutopilotStats::Px4Udp(s)
+            | AutopilotStats::Px4Serial(s) => s,
             _ => Px4Stats::default(),
         }
     }
@@ -320,6 +324,7 @@ impl<P: Hosted> Host<P> {
     pub fn receive(&mut self, now: Duration, bytes: &[u8], peer: SocketAddr, out: &mut Outbox) {
         self.protocol
             .receive(now, bytes, peer, &mut self.plant, &mut out.autopilot);
+        self.protocol.relay_to_gcs(&mut out.gcs);
         self.after_protocol(now);
     }
 
@@ -351,7 +356,8 @@ impl<P: Hosted> Host<P> {
             Some((signer, _)) => signing::wall_timestamp().max(signer.last()),
             None => 0,
         };
-        codec::decode_datagram_frames(bytes, &mut link.codec, |h, m, frame| {
+        let protocol = &mut self.protocol;
+        codec::decode_datagram_frames(bytes, &mut link.codec, |frame, decoded| {
             if let Some((_, check)) = &mut link.signing {
                 let verdict = check.check(frame, local);
                 if verdict != Verdict::Accepted {
@@ -359,6 +365,12 @@ impl<P: Hosted> Host<P> {
                     return;
                 }
             }
+            // only what the signature check let through goes on to a relaying link
+            let message = decoded.as_ref().map(|(_, m)| m);
+            protocol.relay_from_gcs(frame, message, id, &mut out.autopilot);
+            let Some((h, m)) = decoded else {
+                return;
+            };
             if !params::on_message(world, id, &m, &mut link.params, &mut link.messages) {
                 link.gcs.on_message(now, &h, &m, flying, &mut link.messages);
             }
@@ -390,6 +402,7 @@ impl<P: Hosted> Host<P> {
     /// status line.
     pub fn poll(&mut self, now: Duration, out: &mut Outbox) {
         self.protocol.poll(now, &mut self.plant, &mut out.autopilot);
+        self.protocol.relay_to_gcs(&mut out.gcs);
         self.after_protocol(now);
         if self.protocol.manual_control()
             && let Some(g) = &self.gcs
