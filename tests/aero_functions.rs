@@ -223,6 +223,27 @@ fn channels_and_surfaces_reach_the_functions() {
     );
 }
 
+/// Each of the 16 channels is its own variable: a function of `channel_N` alone reads
+/// command N (values k / 32, exact in binary), the last channel included.
+#[test]
+fn every_channel_reaches_the_functions_by_its_index() {
+    let channels: Vec<f64> = (1..=16).map(|k| k as f64 / 32.0).collect();
+    for n in 0..16 {
+        let cfg: AeroConfig = toml::from_str(&format!(
+            "s_ref_m2 = 1.0\ncbar_ref_m = 1.0\n[functions]\ncm = \"channel_{n}\"\n"
+        ))
+        .expect("parses");
+        let m = cfg.build_for(&[]).expect("builds");
+        let mut i = input(
+            Vec3::new(10.0, 0.0, 0.0),
+            Vec3::zeros(),
+            Deflections::default(),
+        );
+        i.channels = &channels;
+        assert_eq!(aero::forces(&m, &i).cm, channels[n], "channel_{n}");
+    }
+}
+
 /// The rates enter through p_hat = p b / 2V, ..., which are 0 at V = 0, where every force
 /// and moment is exactly 0.
 #[test]
