@@ -192,3 +192,105 @@ pub fn control_names(world: &World, lin: &Linear) -> Vec<String> {
         .map(|&ch| format!("ch{ch} {}", world.vehicle().channel_label(ch)))
         .collect()
 }
+
+/// The text `sixdof trim` prints: the condition, the parameters in force (`params`), the
+/// attitude and rates, each trimmed and held channel, the residual and, for a converged
+/// flight trim, the decoupled modes.
+pub fn trim_text(
+    world: &World,
+    altitude: f64,
+    t: &Trim,
+    params: &std::collections::BTreeMap<&str, f64>,
+) -> String {
+    use std::fmt::Write;
+    let vehicle = world.vehicle();
+    let mut r = String::new();
+    let _ = writeln!(
+        r,
+        "{} trim of {} at {altitude} m:",
+        if t.hover { "hover" } else { "flight" },
+        vehicle.name
+    );
+    for (name, value) in params {
+        let _ = writeln!(r, "  with {name} = {value}");
+    }
+    if !t.hover {
+        let _ = writeln!(
+            r,
+            "  airspeed {:.3} m/s  alpha {:.4} deg  beta {:.4} deg",
+            t.airspeed_mps,
+            t.alpha_rad.to_degrees(),
+            t.beta_rad.to_degrees()
+        );
+    }
+    let _ = writeln!(
+        r,
+        "  attitude phi {:.4} theta {:.4} psi {:.4} deg; rates p {:.5} q {:.5} r {:.5} rad/s",
+        t.phi_rad.to_degrees(),
+        t.theta_rad.to_degrees(),
+        t.psi_rad.to_degrees(),
+        t.rates_rps.x,
+        t.rates_rps.y,
+        t.rates_rps.z
+    );
+    for &ch in &t.trimmed_channels {
+        let _ = writeln!(
+            r,
+            "  channel {ch:2} ({}): {:+.6}",
+            vehicle.channel_label(ch),
+            t.channels[ch]
+        );
+    }
+    for &ch in &t.held_channels {
+        let _ = writeln!(
+            r,
+            "  channel {ch:2} ({}): {:+.6} (held by the airframe's [trim] {})",
+            vehicle.channel_label(ch),
+            t.channels[ch],
+            if t.hover { "hover_hold" } else { "cruise_hold" }
+        );
+    }
+    if !t.hover {
+        for ch in (0..CHANNELS).filter(|&ch| held_for_pitch_trim(vehicle, ch)) {
+            let _ = writeln!(
+                r,
+                "  channel {ch:2} ({}): {:+.6} (held: pitch trims with channel {})",
+                vehicle.channel_label(ch),
+                t.channels[ch],
+                vehicle.pitch_trim_channel.unwrap_or(ch)
+            );
+        }
+    }
+    let _ = writeln!(
+        r,
+        "  residual {:.3e} ({})",
+        t.residual,
+        if t.converged {
+            "converged"
+        } else {
+            "NOT converged"
+        }
+    );
+    if !t.hover && t.converged {
+        let m = super::modes::modes(world, t);
+        let mut osc = |name: &str, o: Option<Oscillation>| {
+            let _ = match o {
+                Some(o) => writeln!(
+                    r,
+                    "  {name}: omega_n {:.3} rad/s, zeta {:.3}, period {:.2} s",
+                    o.omega_n_rps,
+                    o.zeta,
+                    o.period_s()
+                ),
+                None => writeln!(r, "  {name}: not oscillatory"),
+            };
+        };
+        osc("short period", m.short_period);
+        osc("phugoid", m.phugoid);
+        osc("dutch roll", m.dutch_roll);
+        if let (Some(ro), Some(sp)) = (m.roll, m.spiral) {
+            let _ = writeln!(r, "  roll subsidence {ro:.3} 1/s, spiral {sp:.4} 1/s");
+        }
+    }
+    r
+}
