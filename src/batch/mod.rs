@@ -163,14 +163,14 @@ pub fn fly_run(c: &Campaign, i: u64, log_dir: Option<&Path>) -> (Row, f64) {
     };
     let mut world = scenario.world();
     let flown: io::Result<FlightSummary> = match log_dir {
-        None => fly_world(&scenario, &mut world, false, &mut |w| {
+        None => fly_world(&scenario, &mut world, false, None, &mut |w| {
             tracker.row(w);
             Ok(())
         }),
         Some(dir) => (|| {
             let f = std::fs::File::create(dir.join(format!("run-{i:06}.csv")))?;
             let mut log = CsvLog::new(BufWriter::new(f), world.vehicle())?;
-            let s = fly_world(&scenario, &mut world, false, &mut |w| {
+            let s = fly_world(&scenario, &mut world, false, None, &mut |w| {
                 tracker.row(w);
                 log.row(w)
             })?;

@@ -244,6 +244,12 @@ impl<P: Hosted> Host<P> {
         &self.plant
     }
 
+    /// Show the world to a front end ([`Plant::observe`]).
+    pub fn observe(&mut self, observer: crate::sim::Observer) {
+        let probe = observer.probe(self.plant.world());
+        self.plant.observe(probe);
+    }
+
     pub fn world(&self) -> &World {
         self.plant.world()
     }

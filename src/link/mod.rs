@@ -12,6 +12,7 @@
 //! sixdof run [--airframe NAME|FILE] [--instance N] [--link px4-tcp|px4-udp|ardupilot-json]
 //!            [--speed FACTOR|max] [--home LAT,LON,ALT_M | --world FILE] [--seed N] [--gcs ADDR]
 //!            [--log FILE.csv] [--bind IP] [--lockstep-timeout-ms MS] [--quiet]
+//!            [--view [ADDR]] [--rrd FILE.rrd] [--view-rate HZ]
 //! ```
 //!
 //! Bare `sixdof` is `sixdof run` with the defaults: the built-in `quadx` airframe, on the
@@ -32,6 +33,7 @@
 //! | `--bind` | `127.0.0.1` | the address the plant binds (loopback unless told otherwise) |
 //! | `--lockstep-timeout-ms` | 100 | step anyway after this much wall time without HIL_ACTUATOR_CONTROLS (PX4 links; ArduPilot's lockstep never steps without a frame) |
 //! | `--quiet` | off | no status line |
+//! | `--view [ADDR]`, `--rrd FILE`, `--view-rate HZ` | off, off, 50 | the flight shown in a Rerun viewer and recorded (a recording per autopilot session), sampled at HZ per simulated second: the viewer front end (`sixdof::view`, docs/view.md), which reaches the plant only through the world's probe ([`run_observed`], [`spawn_observed`]) |
 //!
 //! # World files (`--world FILE`)
 //!
@@ -137,7 +139,7 @@ pub use transport::Endpoints;
 
 use crate::config::{self, ConfigError, ValidationError};
 use crate::sim::scenario::{EnvironmentConfig, InitialCondition};
-use crate::sim::{Param, Scenario, Source, World, WorldBuilder, WorldFile};
+use crate::sim::{Observer, Param, Scenario, Source, World, WorldBuilder, WorldFile};
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, ToSocketAddrs};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -452,8 +454,12 @@ pub(crate) trait Launch {
 
 /// The one start-up path of every link: the protocol and its world for `cfg.link`
 /// ([`registry`]), the sockets, the host; then `how`.
-fn start<L: Launch>(cfg: &RunConfig, how: L) -> Result<L::Output, RunError> {
-    registry::start(cfg, how)
+fn start<L: Launch>(
+    cfg: &RunConfig,
+    how: L,
+    observer: Option<Observer>,
+) -> Result<L::Output, RunError> {
+    registry::start(cfg, how, observer)
 }
 
 pub(crate) fn start_with<P: Hosted + Send + 'static, L: Launch>(
@@ -461,9 +467,13 @@ pub(crate) fn start_with<P: Hosted + Send + 'static, L: Launch>(
     protocol: P,
     world: World,
     how: L,
+    observer: Option<Observer>,
 ) -> Result<L::Output, RunError> {
     let sockets = transport::bind(cfg.link, cfg.bind, cfg.instance, cfg.gcs)?;
-    let host = Host::new(world, protocol, &HostConfig::of(cfg), Duration::ZERO)?;
+    let mut host = Host::new(world, protocol, &HostConfig::of(cfg), Duration::ZERO)?;
+    if let Some(o) = observer {
+        host.observe(o);
+    }
     how.launch(cfg, host, sockets)
 }
 
@@ -538,7 +548,13 @@ impl Launch for UntilCtrlC {
 /// Start a plant on its own thread. The sockets are bound before this returns, so a client
 /// may connect at once.
 pub fn spawn(cfg: RunConfig) -> Result<PlantHandle, RunError> {
-    start(&cfg, OnItsThread)
+    start(&cfg, OnItsThread, None)
+}
+
+/// [`spawn`], the world shown to a front end (a viewer, a recording) as it flies
+/// ([`crate::sim::probe`]).
+pub fn spawn_observed(cfg: RunConfig, observer: Observer) -> Result<PlantHandle, RunError> {
+    start(&cfg, OnItsThread, Some(observer))
 }
 
 /// A stop channel that turns true on Ctrl-C (a thread of its own waits for the signal on
@@ -573,5 +589,10 @@ fn stop_on_ctrl_c() -> std::io::Result<tokio::sync::watch::Receiver<bool>> {
 
 /// Run a plant in the calling thread until Ctrl-C; returns its final statistics.
 pub fn run(cfg: RunConfig) -> Result<LinkStats, RunError> {
-    start(&cfg, UntilCtrlC)
+    start(&cfg, UntilCtrlC, None)
+}
+
+/// [`run`], the world shown to a front end as it flies (None: as [`run`]).
+pub fn run_observed(cfg: RunConfig, observer: Option<Observer>) -> Result<LinkStats, RunError> {
+    start(&cfg, UntilCtrlC, observer)
 }

@@ -9,11 +9,12 @@
 //! logged in one place, and resets it only through [`Plant::reset`], so the log moves on to
 //! the next file and the sanitiser's counts survive. Pure: no sockets, no clock.
 //!
-//! May use: [`crate::sim`] (the world, its log, its parameters) and [`crate::channels`].
+//! May use: [`crate::sim`] (the world, its log, its parameters, a front end's probe) and
+//! [`crate::channels`].
 
 use crate::channels::{CHANNELS, ChannelCommands};
 use crate::sim::output::SessionLog;
-use crate::sim::{Param, Source, World};
+use crate::sim::{Param, Probe, Source, World};
 use std::io;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -149,6 +150,8 @@ pub struct Plant {
     /// The sanitiser's counts of the worlds before the last reset or rebuild.
     banked: ControlCounters,
     lockstep_timeout: Duration,
+    /// A front end's probe ([`crate::sim::probe`]): told every step, reset and session.
+    probe: Option<Probe>,
 }
 
 /// Steps per CSV row for `rate_hz` rows per simulated second at step `dt_s` (at least 1).
@@ -185,6 +188,7 @@ impl Plant {
             disconnects: 0,
             banked: ControlCounters::default(),
             lockstep_timeout,
+            probe: None,
         })
     }
 
@@ -197,11 +201,20 @@ impl Plant {
         &mut self.world
     }
 
-    /// One physics step with these channel commands; counted and logged.
+    /// Show the world to a front end from now on (its probe was made of this world).
+    pub fn observe(&mut self, probe: Probe) {
+        self.probe = Some(probe);
+    }
+
+    /// One physics step with these channel commands; counted, logged and shown to the front
+    /// end.
     pub fn step(&mut self, channels: &ChannelCommands, armed: bool) {
         self.world.step(channels, armed);
         self.total_steps += 1;
         self.log_rows += SessionLog::log_step(&mut self.log, &self.world, self.log_every);
+        if let Some(p) = &mut self.probe {
+            p.after_step(&self.world, armed);
+        }
     }
 
     /// Back to the initial condition at time zero: the sanitiser's counts are kept, the log
@@ -210,6 +223,9 @@ impl Plant {
         self.banked.add(&ControlCounters::of(&self.world));
         self.world.reset();
         self.next_log_file();
+        if let Some(p) = &mut self.probe {
+            p.reset(&self.world);
+        }
     }
 
     /// Rows from now on go to the next log file (when this one has rows).
@@ -234,17 +250,26 @@ impl Plant {
         }
         self.log_every = log_stride(self.log_rate_hz, world.dt_s());
         self.world = world;
+        if let Some(p) = &mut self.probe {
+            p.rebuilt(&self.world);
+        }
     }
 
     /// Count a new autopilot session; returns its number (from 1).
     pub fn begin_session(&mut self) -> u64 {
         self.sessions += 1;
+        if let Some(p) = &mut self.probe {
+            p.connected(self.world.time_s());
+        }
         self.sessions
     }
 
     /// Count the end of an autopilot session (a disconnect, a restart).
     pub fn end_session(&mut self) {
         self.disconnects += 1;
+        if let Some(p) = &mut self.probe {
+            p.disconnected(self.world.time_s());
+        }
     }
 
     /// Autopilot sessions begun.
@@ -278,9 +303,12 @@ impl Plant {
         self.lockstep_timeout
     }
 
-    /// Flush the log (at shutdown).
+    /// Flush the log and hand the front end what it has queued (at shutdown).
     pub fn finish(&mut self) {
         SessionLog::flush(&mut self.log);
+        if let Some(p) = &mut self.probe {
+            p.finish(&self.world);
+        }
     }
 }
 

@@ -76,11 +76,12 @@ macro_rules! protocols {
         pub(super) fn start<L: super::Launch>(
             cfg: &RunConfig,
             with: L,
+            observer: Option<crate::sim::Observer>,
         ) -> Result<L::Output, RunError> {
             match cfg.link {
                 $(LinkKind::$kind => {
                     let (protocol, world) = <$protocol as Registered>::for_run(cfg)?;
-                    super::start_with(cfg, protocol, world, with)
+                    super::start_with(cfg, protocol, world, with, observer)
                 }),+
             }
         }

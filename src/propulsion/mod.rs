@@ -504,10 +504,23 @@ impl Propulsor {
     ) -> PropulsorOutput {
         match &self.tilt {
             None => self.wrench(state, input),
+            Some(_) => {
+                let (r, a) = self.pose(surface_rad);
+                self.wrench_posed(state, input, r, a)
+            }
+        }
+    }
+
+    /// Where the propulsor is and its thrust axis (body FRD), a tilting one turned by its
+    /// servo's deflection in `surface_rad` (every surface's deflection, rad, in
+    /// `[[surfaces]]` order).
+    #[inline]
+    pub fn pose(&self, surface_rad: &[f64]) -> (Vec3, Vec3) {
+        match &self.tilt {
+            None => (self.position_b, self.axis_b),
             Some(t) => {
                 let theta = surface_rad.get(t.surface).copied().unwrap_or(0.0);
-                let (r, a) = t.pose(&self.position_b, &self.axis_b, theta);
-                self.wrench_posed(state, input, r, a)
+                t.pose(&self.position_b, &self.axis_b, theta)
             }
         }
     }

@@ -1,9 +1,10 @@
 //! Headless flight of a scenario: as fast as it can, CSV out.
 //!
-//! May use: the rest of [`crate::sim`] (the scenario, the CSV log); nothing above the
-//! simulation.
+//! May use: the rest of [`crate::sim`] (the scenario, the CSV log, the probe of a front
+//! end); nothing above the simulation.
 
 use super::output::CsvLog;
+use super::probe::{Observer, Probe};
 use super::scenario::Scenario;
 use super::world::World;
 use std::io::{self, Write};
@@ -78,23 +79,46 @@ impl OutputClock {
 /// Fly `scenario`, writing CSV rows to `out`. A progress bar is drawn on stderr when
 /// `progress` is set and stderr is a terminal.
 pub fn fly<W: Write>(scenario: &Scenario, out: W, progress: bool) -> io::Result<FlightSummary> {
+    fly_observed(scenario, out, progress, None)
+}
+
+/// [`fly`], shown to a front end (a viewer, a recording) as it flies: its probe samples the
+/// world at the observer's rate ([`super::probe`]). The sensors run, so that the front end
+/// sees what an autopilot would be told; the log is the same as without.
+pub fn fly_observed<W: Write>(
+    scenario: &Scenario,
+    out: W,
+    progress: bool,
+    observer: Option<Observer>,
+) -> io::Result<FlightSummary> {
     let mut world = scenario.world();
     let mut log = CsvLog::new(out, world.vehicle())?;
-    let summary = fly_world(scenario, &mut world, progress, &mut |w| log.row(w))?;
+    let mut probe = observer.map(|o| {
+        world.set_sensors_enabled(true);
+        o.probe(&world)
+    });
+    let summary = fly_world(scenario, &mut world, progress, probe.as_mut(), &mut |w| {
+        log.row(w)
+    });
+    if let Some(p) = &mut probe {
+        p.finish(&world);
+    }
     log.flush()?;
-    Ok(summary)
+    summary
 }
 
 /// Fly `world` (built from `scenario`) to the scenario's end, a crash or a divergence,
-/// handing it to `on_row` at each output time of the scenario (and at a crash's impact).
+/// handing it to `on_row` at each output time of the scenario (and at a crash's impact),
+/// and to `probe` after every step. The sensors run only with a probe.
 pub fn fly_world(
     scenario: &Scenario,
     world: &mut World,
     progress: bool,
+    mut probe: Option<&mut Probe>,
     on_row: &mut dyn FnMut(&World) -> io::Result<()>,
 ) -> io::Result<FlightSummary> {
-    // The rows have no sensor columns: nothing reads the sensors.
-    world.set_sensors_enabled(false);
+    // The rows have no sensor columns: only a front end reads the sensors.
+    world.set_sensors_enabled(probe.is_some());
     let steps = scenario.steps();
     let mut clock = OutputClock::new(scenario.config.dt_s, scenario.config.output_rate_hz);
     let bar = (progress && steps > 50_000).then(|| {
@@ -121,6 +145,9 @@ pub fn fly_world(
         }
         let cmd = scenario.commands_at(world.time_s());
         world.step(&cmd, scenario.config.armed);
+        if let Some(p) = probe.as_deref_mut() {
+            p.after_step(world, scenario.config.armed);
+        }
         match world.stop() {
             Some(super::Stop::Diverged { t_s }) => {
                 diverged_at_s = Some(t_s);

@@ -291,8 +291,8 @@ impl SessionLog {
     }
 }
 
-/// `log.csv`, then `log-2.csv`, `log-3.csv`, ...
-fn numbered(base: &Path, n: u32) -> PathBuf {
+/// `log.csv`, then `log-2.csv`, `log-3.csv`, ... (also the recordings of a front end).
+pub fn numbered(base: &Path, n: u32) -> PathBuf {
     if n <= 1 {
         return base.to_path_buf();
     }

@@ -155,6 +155,28 @@ impl World {
         }
     }
 
+    /// Each propulsor's pose and thrust at the current state, in the airframe's order:
+    /// `each(i, position_b, axis_b, thrust_n)` with the position and thrust axis (body FRD)
+    /// a tilt servo gives them and the thrust (N) the propulsion model gives at the flight
+    /// condition and motor speeds the state was reached with, times the engine faults'
+    /// factor. Evaluated afresh at each call (for a front end at its own rate; a step
+    /// sums the wrenches itself).
+    pub fn propulsor_poses(&self, mut each: impl FnMut(usize, Vec3, Vec3, f64)) {
+        let at = &self.flow.at;
+        let input = crate::propulsion::PropulsionInput {
+            v_air_b: at.v_air_b,
+            omega_b: at.omega_earth_b,
+            density_kgpm3: at.air.density_kgpm3,
+            altitude_m: at.alt_m,
+        };
+        let fx = &self.aux_fx;
+        for (i, (p, s)) in self.vehicle.propulsors.iter().zip(&fx.propulsors).enumerate() {
+            let (position_b, axis_b) = p.pose(&fx.surface_rad);
+            let thrust_n = p.wrench_tilted(s, &input, &fx.surface_rad).thrust_n;
+            each(i, position_b, axis_b, thrust_n * self.faults.propulsor_factor(i));
+        }
+    }
+
     /// What the sensors see: the true state at the CG (the frozen state after a stop), with
     /// its height above the ground plane of the ground contact.
     pub fn true_state(&self) -> TrueState {
