@@ -20,12 +20,14 @@
 //! | [`sim`] | the world (owner of time and the step), scenarios, CSV output |
 //! | [`batch`] | campaigns: many headless runs with dispersed values, on all cores, sharded |
 //! | [`link`] | the PX4 SITL (`simulator_mavlink`) and ground-station links over MAVLink: `sixdof run` |
+//! | [`view`] | the viewer: a live 3-D view and replayable recordings with Rerun (`--view`, `--rrd`, `sixdof view`) |
 //!
 //! # Layers
 //!
-//! Physics (every module above but [`sim`], [`batch`] and [`link`]) uses none of those
-//! three; the simulation ([`sim`]) may use the physics but neither [`batch`] nor [`link`];
-//! [`link`] (autopilots) and [`batch`] (campaigns of headless runs) are on top, side by side. Each
+//! Physics (every module above but [`sim`], [`batch`], [`link`] and [`view`]) uses none of
+//! those four; the simulation ([`sim`]) may use the physics but none of the three on top:
+//! [`link`] (autopilots), [`batch`] (campaigns of headless runs) and [`view`] (the viewer,
+//! fed from the simulation's probe) are on top, side by side, none using another. Each
 //! module's documentation says what it may use in a sentence that starts "May use:", and
 //! `tests/layering.rs` checks those sentences against the code and the layers. This root
 //! only declares the modules. May use: nothing.
@@ -54,3 +56,4 @@ pub mod sensors;
 pub mod sim;
 pub mod units;
 pub mod variation;
+pub mod view;

@@ -1,7 +1,7 @@
 //! `sixdof`: the command-line front end.
 //!
 //! May use: the library's [`sixdof::airframe`], [`sixdof::config`], [`sixdof::sim`],
-//! [`sixdof::batch`] and [`sixdof::link`].
+//! [`sixdof::batch`], [`sixdof::link`] and [`sixdof::view`].
 //!
 //! Exit codes: 0 success, 1 I/O or runtime failure (a file that cannot be read or written, a
 //! socket, a trim that did not converge), 2 bad input (a configuration file or an argument),
@@ -39,6 +39,23 @@ enum Command {
         /// Output CSV file ("-" for standard output).
         #[arg(long, default_value = "-")]
         out: String,
+        #[command(flatten)]
+        view: sixdof::view::ViewArgs,
+    },
+    /// Turn a CSV log (`fly --out`, `run --log`) into a Rerun recording: show it in a
+    /// viewer (spawned, or --view ADDR) or write it with --rrd.
+    View {
+        /// The CSV log.
+        log: PathBuf,
+        /// Record to this Rerun file instead of showing it (both with --view).
+        #[arg(long, value_name = "FILE")]
+        rrd: Option<PathBuf>,
+        /// Show it in the viewer at ADDR (HOST:PORT); default: spawn one, unless --rrd.
+        #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
+        view: Option<String>,
+        /// Draw this airframe (default: the built-in one whose effector columns the log has).
+        #[arg(long)]
+        airframe: Option<String>,
     },
     /// Fly a campaign: many headless runs of a scenario with dispersed values, on all
     /// cores; one row per run in OUT/runs.csv and OUT/runs.parquet (docs/campaigns.md).
@@ -186,20 +203,22 @@ struct RunArgs {
     /// No status line on stderr.
     #[arg(long)]
     quiet: bool,
+    #[command(flatten)]
+    view: sixdof::view::ViewArgs,
 }
 
 impl RunArgs {
-    fn config(self) -> sixdof::link::RunConfig {
+    fn config(&self) -> sixdof::link::RunConfig {
         sixdof::link::RunConfig {
-            airframe: self.airframe,
+            airframe: self.airframe.clone(),
             instance: self.instance,
             link: self.link,
             speed: self.speed,
             home: self.home.unwrap_or(sixdof::link::DEFAULT_HOME),
-            world: self.world,
+            world: self.world.clone(),
             seed: self.seed,
             gcs: self.gcs,
-            log: self.log,
+            log: self.log.clone(),
             bind: self.bind,
             lockstep_timeout: std::time::Duration::from_millis(self.lockstep_timeout_ms),
             status_line: !self.quiet,
@@ -245,7 +264,20 @@ fn main() -> ExitCode {
         )
         .init();
     match cli.command {
-        Some(Command::Fly { scenario, out }) => fly(&scenario, &out),
+        Some(Command::Fly {
+            scenario,
+            out,
+            view,
+        }) => match front_end(&view, true) {
+            Ok(observer) => fly(&scenario, &out, observer),
+            Err(code) => code,
+        },
+        Some(Command::View {
+            log,
+            rrd,
+            view,
+            airframe,
+        }) => view_log(&log, rrd, view, airframe.as_deref()),
         Some(Command::Batch {
             campaign,
             out,
@@ -285,13 +317,73 @@ fn main() -> ExitCode {
             json,
             csv,
         }) => linearize(&condition, json.as_deref(), csv.as_deref()),
-        Some(Command::Run(args)) => run(args.config()),
-        None => run(cli.run.config()),
+        Some(Command::Run(args)) => run(args),
+        None => run(cli.run),
     }
 }
 
-fn run(cfg: sixdof::link::RunConfig) -> ExitCode {
-    match sixdof::link::run(cfg) {
+/// The viewer and recording `--view`, `--rrd` ask for (None: neither), `wait`ing for the
+/// view (a headless flight) or not (a plant); an error is printed and its exit code
+/// returned (2 bad options, 1 no viewer to start).
+fn front_end(args: &sixdof::view::ViewArgs, wait: bool) -> Result<Option<sim::Observer>, ExitCode> {
+    let cfg = args.config().map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(2)
+    })?;
+    let cfg = cfg.map(|c| sixdof::view::ViewConfig { wait, ..c });
+    match cfg.map(|c| sixdof::view::observer(&c)).transpose() {
+        Ok(o) => Ok(o),
+        Err(e) => {
+            eprintln!("error: {e}");
+            Err(ExitCode::from(1))
+        }
+    }
+}
+
+/// `sixdof view LOG.csv`.
+fn view_log(
+    log: &std::path::Path,
+    rrd: Option<PathBuf>,
+    view: Option<String>,
+    airframe: Option<&str>,
+) -> ExitCode {
+    let spawn = view.is_none() && rrd.is_none();
+    let args = sixdof::view::ViewArgs {
+        view: if spawn { Some(String::new()) } else { view },
+        rrd,
+        view_rate: sixdof::view::DEFAULT_RATE_HZ,
+    };
+    let cfg = match args.config() {
+        Ok(Some(c)) => sixdof::view::ViewConfig { wait: true, ..c },
+        Ok(None) => return ExitCode::from(2),
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    match sixdof::view::convert_csv(log, airframe, &cfg) {
+        Ok(c) => {
+            for m in &c.missing {
+                eprintln!("view: {}: {m}", log.display());
+            }
+            eprintln!(
+                "view: {} rows of {} recorded, drawn as {}",
+                c.rows,
+                log.display(),
+                c.airframe.as_deref().unwrap_or("a plain box")
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => config_error(&e),
+    }
+}
+
+fn run(args: RunArgs) -> ExitCode {
+    let observer = match front_end(&args.view, false) {
+        Ok(o) => o,
+        Err(code) => return code,
+    };
+    match sixdof::link::run_observed(args.config(), observer) {
         Ok(stats) => {
             tracing::info!(
                 sessions = stats.sessions,
@@ -319,21 +411,18 @@ fn config_error(e: &ConfigError) -> ExitCode {
     }
 }
 
-fn fly(path: &std::path::Path, out: &str) -> ExitCode {
+fn fly(path: &std::path::Path, out: &str, observer: Option<sim::Observer>) -> ExitCode {
     let scenario = match Scenario::load(path) {
         Ok(s) => s,
         Err(e) => return config_error(&e),
     };
     let progress = std::io::stderr().is_terminal();
     let result = if out == "-" {
-        sim::fly(
-            &scenario,
-            BufWriter::new(std::io::stdout().lock()),
-            progress,
-        )
+        let stdout = BufWriter::new(std::io::stdout().lock());
+        sim::fly_observed(&scenario, stdout, progress, observer)
     } else {
         match std::fs::File::create(out) {
-            Ok(f) => sim::fly(&scenario, BufWriter::new(f), progress),
+            Ok(f) => sim::fly_observed(&scenario, BufWriter::new(f), progress, observer),
             Err(e) => {
                 eprintln!("error: cannot create {out}: {e}");
                 return ExitCode::from(1);
@@ -572,97 +661,10 @@ fn trim(c: &Condition, json: bool, write_scenario: Option<&std::path::Path>) -> 
         Err(code) => return code,
     };
     let vehicle = world.vehicle();
-    let mut r = String::new();
-    let _ = writeln!(
-        r,
-        "{} trim of {} at {altitude} m:",
-        if t.hover { "hover" } else { "flight" },
-        vehicle.name
-    );
     // the parameters in force: the last value given for each name
     let params: std::collections::BTreeMap<&str, f64> =
         c.params.iter().map(|(n, v)| (n.as_str(), *v)).collect();
-    for (name, value) in &params {
-        let _ = writeln!(r, "  with {name} = {value}");
-    }
-    if !t.hover {
-        let _ = writeln!(
-            r,
-            "  airspeed {:.3} m/s  alpha {:.4} deg  beta {:.4} deg",
-            t.airspeed_mps,
-            t.alpha_rad.to_degrees(),
-            t.beta_rad.to_degrees()
-        );
-    }
-    let _ = writeln!(
-        r,
-        "  attitude phi {:.4} theta {:.4} psi {:.4} deg; rates p {:.5} q {:.5} r {:.5} rad/s",
-        t.phi_rad.to_degrees(),
-        t.theta_rad.to_degrees(),
-        t.psi_rad.to_degrees(),
-        t.rates_rps.x,
-        t.rates_rps.y,
-        t.rates_rps.z
-    );
-    for &ch in &t.trimmed_channels {
-        let _ = writeln!(
-            r,
-            "  channel {ch:2} ({}): {:+.6}",
-            vehicle.channel_label(ch),
-            t.channels[ch]
-        );
-    }
-    for &ch in &t.held_channels {
-        let _ = writeln!(
-            r,
-            "  channel {ch:2} ({}): {:+.6} (held by the airframe's [trim] {})",
-            vehicle.channel_label(ch),
-            t.channels[ch],
-            if t.hover { "hover_hold" } else { "cruise_hold" }
-        );
-    }
-    if !t.hover {
-        for ch in (0..sim::CHANNELS).filter(|&ch| trim::held_for_pitch_trim(vehicle, ch)) {
-            let _ = writeln!(
-                r,
-                "  channel {ch:2} ({}): {:+.6} (held: pitch trims with channel {})",
-                vehicle.channel_label(ch),
-                t.channels[ch],
-                vehicle.pitch_trim_channel.unwrap_or(ch)
-            );
-        }
-    }
-    let _ = writeln!(
-        r,
-        "  residual {:.3e} ({})",
-        t.residual,
-        if t.converged {
-            "converged"
-        } else {
-            "NOT converged"
-        }
-    );
-    if !t.hover && t.converged {
-        let m = sixdof::sim::modes::modes(&world, &t);
-        let mut osc = |name: &str, o: Option<sixdof::sim::modes::Oscillation>| {
-            let _ = match o {
-                Some(o) => writeln!(
-                    r,
-                    "  {name}: omega_n {:.3} rad/s, zeta {:.3}, period {:.2} s",
-                    o.omega_n_rps,
-                    o.zeta,
-                    o.period_s()
-                ),
-                None => writeln!(r, "  {name}: not oscillatory"),
-            };
-        };
-        osc("short period", m.short_period);
-        osc("phugoid", m.phugoid);
-        osc("dutch roll", m.dutch_roll);
-        if let (Some(ro), Some(sp)) = (m.roll, m.spiral) {
-            let _ = writeln!(r, "  roll subsidence {ro:.3} 1/s, spiral {sp:.4} 1/s");
-        }
-    }
+    let mut r = sim::machine::trim_text(&world, altitude, &t, &params);
     if json {
         let doc = sim::machine::trim_json(&world, &req, altitude, &t);
         r = format!("{doc:#}\n");

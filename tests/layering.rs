@@ -1,7 +1,8 @@
 //! The crate's layers, checked from its sources: every file under `src/` opens with a module
 //! doc that says what it may use ("May use: ..."), naming each crate module its code refers
-//! to, and no module reaches up a layer. Physics (every module but `sim` and `link`) never
-//! uses `sim` or `link`; the simulation (`sim`) never uses `link`; `link` is on top.
+//! to, and no module reaches up a layer. Physics (every module but `sim` and the three on
+//! top) never uses `sim` or those; the simulation (`sim`) never uses the top: `link`,
+//! `batch` and `view` (the viewer), side by side, none using another.
 //!
 //! References are read from the code with comments, strings and character literals taken
 //! out: `crate::a::b`, `crate::{a, b::c}` (one `use` over several lines too), and a chain of
@@ -36,6 +37,10 @@ const SIM: &str = "sim";
 const LINK: &str = "link";
 /// Campaigns of headless runs: on top beside the links, above the simulation.
 const BATCH: &str = "batch";
+/// The viewer, a front end fed by the simulation's probe: on top beside the others.
+const VIEW: &str = "view";
+/// The modules on top of the simulation.
+const TOP: &[&str] = &[LINK, BATCH, VIEW];
 
 /// The sentence every opening module doc carries.
 const MAY_USE: &str = "May use:";
@@ -337,13 +342,13 @@ fn fail_with(failures: Vec<String>, what: &str) {
 fn every_module_belongs_to_a_layer() {
     let mut failures = Vec::new();
     for m in top_level_modules() {
-        if !PHYSICS.contains(&m.as_str()) && ![SIM, LINK, BATCH].contains(&m.as_str()) {
+        if !PHYSICS.contains(&m.as_str()) && m != SIM && !TOP.contains(&m.as_str()) {
             failures.push(format!("src/lib.rs declares `{m}`, which is in no layer"));
         }
     }
     for s in sources() {
         let top = s.top();
-        if !PHYSICS.contains(&top) && ![SIM, LINK, BATCH, "lib", "main"].contains(&top) {
+        if !PHYSICS.contains(&top) && ![SIM, "lib", "main"].contains(&top) && !TOP.contains(&top) {
             failures.push(format!("src/{} belongs to no layer", s.rel));
         }
     }
@@ -404,7 +409,7 @@ fn no_physics_module_reaches_up_to_sim_or_link() {
     let mut failures = Vec::new();
     for s in sources().iter().filter(|s| PHYSICS.contains(&s.top())) {
         for m in modules_used(s, true) {
-            if m == SIM || m == LINK || m == BATCH {
+            if m == SIM || TOP.contains(&m.as_str()) {
                 failures.push(format!("src/{}: physics uses `crate::{m}`", s.rel));
             }
         }
@@ -413,10 +418,10 @@ fn no_physics_module_reaches_up_to_sim_or_link() {
 }
 
 #[test]
-fn no_simulation_module_reaches_up_to_link_or_batch() {
+fn no_simulation_module_reaches_up_to_link_batch_or_view() {
     let mut failures = Vec::new();
     for s in sources().iter().filter(|s| s.top() == SIM) {
-        for top in [LINK, BATCH] {
+        for top in TOP {
             if modules_used(s, true).contains(top) {
                 failures.push(format!("src/{}: the simulation uses `crate::{top}`", s.rel));
             }
@@ -429,18 +434,20 @@ fn no_simulation_module_reaches_up_to_link_or_batch() {
 }
 
 #[test]
-fn campaigns_and_links_stay_apart() {
+fn the_modules_on_top_stay_apart() {
     let mut failures = Vec::new();
     for s in sources() {
         let used = modules_used(&s, true);
-        if s.top() == BATCH && used.contains(LINK) {
-            failures.push(format!("src/{}: a campaign uses `crate::{LINK}`", s.rel));
-        }
-        if s.top() == LINK && used.contains(BATCH) {
-            failures.push(format!("src/{}: a link uses `crate::{BATCH}`", s.rel));
+        for &top in TOP.iter().filter(|&&t| t == s.top()) {
+            for other in TOP.iter().filter(|&&o| o != top && used.contains(o)) {
+                failures.push(format!("src/{}: `{top}` uses `crate::{other}`", s.rel));
+            }
         }
     }
-    fail_with(failures, "campaigns and links that reach into each other");
+    fail_with(
+        failures,
+        "links, campaigns and the viewer that reach into each other",
+    );
 }
 
 /// The reader above must see the forms it is there for, or the layer tests prove nothing.
@@ -452,7 +459,7 @@ fn the_reference_reader_sees_every_form_of_path() {
             text: text.to_owned(),
         };
         let used = modules_used(&source, true);
-        used.contains(SIM) || used.contains(LINK)
+        used.contains(SIM) || used.contains(LINK) || used.contains(VIEW)
     };
     assert!(reaches_up("ground/x.rs", "use crate::sim::World;\n"));
     assert!(reaches_up(
@@ -491,6 +498,7 @@ fn the_reference_reader_sees_every_form_of_path() {
         "use super::simple;\nuse crate::simulated;\n"
     ));
     assert!(!reaches_up("ground/x.rs", "use super::sim;\n"));
+    assert!(reaches_up("ground/x.rs", "use crate::view::geometry;\n"));
 
     assert!(names("May use: [`crate::frames`].", "crate::frames"));
     assert!(!names("May use: [`crate::frames_x`].", "crate::frames"));
