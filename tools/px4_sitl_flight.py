@@ -124,6 +124,10 @@ def start(args, out, log):
         plant_cmd += ["--world", os.path.abspath(args.world)]
     if args.plant_gcs_port:
         plant_cmd += ["--gcs", f"udp:127.0.0.1:{args.plant_gcs_port}"]
+    if args.rrd:
+        plant_cmd += ["--rrd", os.path.join(out, "sixdof.rrd")]
+    if args.view is not None:
+        plant_cmd += ["--view"] + ([args.view] if args.view else [])
     log("plant: " + " ".join(plant_cmd))
     plant = subprocess.Popen(plant_cmd, stdout=open(os.path.join(out, "sixdof.log"), "w"),
                              stderr=subprocess.STDOUT, start_new_session=True)
@@ -397,6 +401,11 @@ def main():
                     help="VTOL: wall seconds for the whole mission")
     ap.add_argument("--ready-timeout", type=float, default=120.0)
     ap.add_argument("--out", default="px4_flight_out")
+    ap.add_argument("--rrd", action="store_true",
+                    help="the plant records the flight (sixdof run --rrd OUT/sixdof.rrd); the "
+                         "recording's path is scored against the ULog's EKF2 path")
+    ap.add_argument("--view", nargs="?", const="", metavar="ADDR",
+                    help="the plant shows the flight in a Rerun viewer (sixdof run --view [ADDR])")
     ap.add_argument("--summary-json", metavar="FILE",
                     help="also write the verdict and figures as JSON (tools/campaign.py reads it)")
     args = ap.parse_args()
@@ -457,6 +466,18 @@ def main():
             report_ok = False
     else:
         log("no ULog found under " + rootfs)
+    timeouts = plant_lockstep_timeouts(out)
+    if timeouts is not None:
+        res["lockstep_timeouts"] = timeouts
+        log(f"lockstep timeouts (the plant's count): {timeouts}")
+    rrd = os.path.join(out, "sixdof.rrd")
+    if args.rrd and ulogs and os.path.exists(rrd):
+        import rrd_vs_ulog  # noqa: E402  (tools/rrd_vs_ulog.py)
+
+        cmp_ = rrd_vs_ulog.compare(rrd, os.path.join(out, f"{args.vehicle}.ulg"))
+        log("recording vs EKF2: " + " ".join(
+            f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}" for k, v in cmp_.items()))
+        res.update({f"rrd_{k}": v for k, v in cmp_.items()})
     figures = " ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}"
                        for k, v in res.items())
     log(f"FLIGHT: {'PASS' if ok and report_ok else 'FAIL'} (flight {'ok' if ok else 'failed'}, "
@@ -464,6 +485,19 @@ def main():
     if args.summary_json:
         write_summary(args.summary_json, ok and report_ok, ok, report_ok, res, rep)
     return 0 if ok and report_ok else 1
+
+
+def plant_lockstep_timeouts(out):
+    """The lockstep timeouts of the plant's last status ("lockstep_timeouts=N" of its
+    "plant stopped" line in sixdof.log), or None."""
+    import re
+
+    try:
+        with open(os.path.join(out, "sixdof.log"), errors="replace") as f:
+            found = re.findall(r"lockstep_timeouts=(\d+)", f.read())
+    except OSError:
+        return None
+    return int(found[-1]) if found else None
 
 
 def write_summary(path, passed, flight_ok, ulog_ok, res, rep):
