@@ -45,7 +45,7 @@ fn a_probe_allocates_nothing_per_step() {
     let seen = Arc::new(Mutex::new(Seen::default()));
     let mut probe = Probe::new(Box::new(Keep(seen.clone())), 50.0, &world);
     assert_eq!(probe.every(), 5);
-    let mut step = |world: &mut sixdof::sim::World, probe: &mut Probe, n: u64| {
+    let step = |world: &mut sixdof::sim::World, probe: &mut Probe, n: u64| {
         for _ in 0..n {
             let cmd = scenario.commands_at(world.time_s());
             world.step(&cmd, true);

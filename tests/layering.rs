@@ -421,7 +421,7 @@ fn no_physics_module_reaches_up_to_sim_or_link() {
 fn no_simulation_module_reaches_up_to_link_batch_or_view() {
     let mut failures = Vec::new();
     for s in sources().iter().filter(|s| s.top() == SIM) {
-        for top in TOP {
+        for &top in TOP {
             if modules_used(s, true).contains(top) {
                 failures.push(format!("src/{}: the simulation uses `crate::{top}`", s.rel));
             }

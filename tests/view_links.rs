@@ -55,6 +55,12 @@ fn read_back(python: &str, rrd: &Path) -> Value {
     serde_json::from_slice(&out.stdout).expect("JSON")
 }
 
+/// Samples of a session of `steps` steps at one per `every`: the start, each stride, and
+/// the last state when it fell between strides.
+fn expected(steps: u64, every: u64) -> u64 {
+    steps / every + 1 + u64::from(!steps.is_multiple_of(every))
+}
+
 fn events(r: &Value) -> Vec<String> {
     r["events"]
         .as_array()
@@ -77,7 +83,7 @@ fn a_px4_tcp_session_is_recorded_at_the_chosen_rate() {
     std::thread::sleep(Duration::from_millis(200));
     plant.stop().expect("stops");
     let r = read_back(&python, &rrd);
-    assert_eq!(r["entities"]["/vehicle/quadx/body"], 201, "{}", r["entities"]);
+    assert_eq!(r["entities"]["/vehicle/quadx/body"], expected(1000, 5), "{}", r["entities"]);
     let e = events(&r);
     assert!(e.contains(&"autopilot connected (session 1)".to_string()), "{e:?}");
     assert!(e.contains(&"autopilot disconnected (session 1)".to_string()), "{e:?}");
@@ -115,11 +121,11 @@ fn a_px4_udp_session_is_recorded() {
         }
     }
     assert!(peer.is_some());
-    let steps = plant.stats().total_steps;
-    plant.stop().expect("stops");
+    let steps = plant.stop().expect("stops").total_steps;
+    assert!(steps >= 500);
     let r = read_back(&python, &rrd);
     let rows = r["entities"]["/vehicle/quadx/body"].as_u64().unwrap();
-    assert_eq!(rows, steps / 5 + 1, "steps {steps}");
+    assert_eq!(rows, expected(steps, 5), "steps {steps}");
 }
 
 /// ArduPilot's JSON link at 400 frames per second: the world rebuilt at 1/400 s, one
@@ -147,7 +153,7 @@ fn an_ardupilot_session_is_recorded_at_the_chosen_rate() {
     let stats = plant.stop().expect("stops");
     let r = read_back(&python, &rrd);
     let rows = r["entities"]["/vehicle/quadx/body"].as_u64().unwrap();
-    assert_eq!(rows, stats.total_steps / 8 + 1, "{} steps", stats.total_steps);
+    assert_eq!(rows, expected(stats.total_steps, 8), "{} steps", stats.total_steps);
     assert!(stats.total_steps >= 799);
     assert!(events(&r).contains(&"autopilot connected (session 1)".to_string()));
 }
@@ -166,15 +172,9 @@ fn a_free_run_without_an_autopilot_is_recorded() {
     };
     let plant = link::spawn_observed(cfg, recording(&rrd)).expect("plant");
     std::thread::sleep(Duration::from_millis(1500));
-    let steps = plant.stats().total_steps;
     let stats = plant.stop().expect("stops");
-    assert!(stats.free_run_steps > 0);
+    assert!(stats.free_run_steps > 250, "{} steps", stats.free_run_steps);
     let r = read_back(&python, &rrd);
     let rows = r["entities"]["/vehicle/quadx/body"].as_u64().unwrap();
-    // the stop may take a few steps more than the count read before it
-    assert!(
-        (steps / 5 + 1..=stats.total_steps / 5 + 2).contains(&rows),
-        "{rows} rows for {steps}..{} steps",
-        stats.total_steps
-    );
+    assert_eq!(rows, expected(stats.total_steps, 5), "{} steps", stats.total_steps);
 }

@@ -13,7 +13,7 @@ mean offset removed (the EKF's origin height is the baro's, not the truth's).
 
     python3 tools/rrd_vs_ulog.py flight.rrd flight.ulg [--json]
 
-Prints the sample count, the horizontal and vertical RMS and maximum differences, m.
+Prints the pairs compared, the horizontal and vertical RMS and maximum differences, m.
 """
 
 import argparse
@@ -63,12 +63,12 @@ def compare(rrd, ulg, vehicle=None, tol_s=0.011):
             _, n, e, dn = truth[best]
             pairs.append((x - n, y - e, z - dn))
     if not pairs:
-        return {"samples": 0, "rrd_samples": len(truth), "ekf_samples": len(ekf)}
+        return {"pairs": 0, "rrd_samples": len(truth), "ekf_samples": len(ekf)}
     h = [math.hypot(a, b) for a, b, _ in pairs]
     v = [c for _, _, c in pairs]
     mean_v = sum(v) / len(v)
     return {
-        "samples": len(pairs),
+        "pairs": len(pairs),
         "rrd_samples": len(truth),
         "ekf_samples": len(ekf),
         "horizontal_rms_m": math.sqrt(sum(x * x for x in h) / len(h)),
@@ -95,7 +95,7 @@ def main():
     else:
         for k, v in r.items():
             print(f"{k}: {v:.3f}" if isinstance(v, float) else f"{k}: {v}")
-    return 0 if r["samples"] > 0 else 1
+    return 0 if r["pairs"] > 0 else 1
 
 
 if __name__ == "__main__":
