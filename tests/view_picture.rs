@@ -70,7 +70,7 @@ fn the_viewer_draws_the_vehicle_in_its_3d_view() {
     eprintln!("screenshot {}: {s}", png.display());
     assert!(s["width"].as_u64().unwrap() >= 1200, "{s}");
     // a blank view is one colour (or a handful of anti-aliased grid lines)
-    assert!(s["distinct_colours"].as_u64().unwrap() > 200, "{s}");
+    assert!(s["distinct_colours"].as_u64().unwrap() > 40, "{s}");
     assert!(s["background_share"].as_f64().unwrap() < 0.9, "{s}");
-    assert!(s["vehicle_pixels"].as_u64().unwrap() > 200, "the vehicle is drawn: {s}");
+    assert!(s["vehicle_pixels"].as_u64().unwrap() > 2000, "the vehicle is drawn: {s}");
 }

@@ -1,6 +1,7 @@
 //! The layout sent with a recording, so the viewer opens readable without a click: the 3-D
-//! view (left, its eye behind the vehicle's first pose and following it, the trajectory
-//! drawn from the start to the time cursor) over the events; on the right the time series of tools/plot_log.py's pages
+//! view of the world (left, its eye behind the vehicle's first pose and following it, the
+//! trajectory drawn from the start to the time cursor) beside the vehicle in its own axes
+//! (the camera riding with it: surfaces, tilting rotors, thrust), over the events; on the right the time series of tools/plot_log.py's pages
 //! (altitude with the GPS and the barometer against the truth, airspeed, alpha and beta,
 //! attitude, rates, surfaces, motors and thrust, wind), one view each.
 //!
@@ -174,8 +175,19 @@ pub fn send(rec: &RecordingStream, paths: &Paths, eye: &Eye) -> RecordingStreamR
         ViewContents::blueprint_base_visualizer_path_for_entity(id(1), &paths.trajectory.as_str().into()),
         &VisibleTimeRanges::new([from_start]),
     )?;
+    // the vehicle in its own axes: the camera rides with it, the surfaces, the tilting
+    // rotors and the thrust up close
+    let body = log_view(
+        &bp,
+        8,
+        "3D",
+        &format!("{} (body axes)", paths.name),
+        &paths.body,
+        &["$origin/**".into()],
+    )?;
     let events = log_view(&bp, 2, "TextLog", "events", &paths.events, &["$origin".into()])?;
-    let left = log_container(&bp, 3, (ContainerKind::Vertical, "vehicle"), &[scene, events], &[4.0, 1.0])?;
+    let views = log_container(&bp, 9, (ContainerKind::Horizontal, "3-D"), &[scene, body], &[3.0, 2.0])?;
+    let left = log_container(&bp, 3, (ContainerKind::Vertical, "vehicle"), &[views, events], &[4.0, 1.0])?;
 
     let mut series = Vec::new();
     for (k, (title, leaf)) in SERIES.iter().enumerate() {
