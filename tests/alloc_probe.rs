@@ -30,7 +30,11 @@ impl Sink for Keep {
     }
     fn event(&mut self, t_s: f64, e: &Event) {
         if let Event::Param(c) = e {
-            self.0.lock().unwrap().params.push((t_s, c.param.name().to_string()));
+            self.0
+                .lock()
+                .unwrap()
+                .params
+                .push((t_s, c.param.name().to_string()));
         }
     }
 }
@@ -59,7 +63,11 @@ fn a_probe_allocates_nothing_per_step() {
     let allocated = count() - before;
     assert_eq!(allocated, 0, "{allocated} allocations in 1000 probed steps");
     let seen = seen.lock().unwrap();
-    assert_eq!(seen.samples, 1 + 3600 / 5, "the start, then one per 5 steps");
+    assert_eq!(
+        seen.samples,
+        1 + 3600 / 5,
+        "the start, then one per 5 steps"
+    );
     let last = seen.last.expect("samples");
     assert!((last.t_s - 14.4).abs() < 1e-9);
     assert_eq!(last.effectors.propulsors, 4);
@@ -67,5 +75,8 @@ fn a_probe_allocates_nothing_per_step() {
     assert!(last.gps_alt_m.is_nan(), "the GPS is lost from 10 s to 16 s");
     assert!(last.baro_alt_m.is_finite());
     let names: Vec<&str> = seen.params.iter().map(|(_, n)| n.as_str()).collect();
-    assert_eq!(names, ["SIM_GPS_NOISE", "SIM_BARO_DRIFT", "SIM_GPS_DISABLE"]);
+    assert_eq!(
+        names,
+        ["SIM_GPS_NOISE", "SIM_BARO_DRIFT", "SIM_GPS_DISABLE"]
+    );
 }

@@ -123,7 +123,12 @@ fn a_fly_recording_holds_the_csvs_flight_at_the_chosen_rate() {
         .iter()
         .filter_map(Value::as_str)
         .collect();
-    for p in ["/", "/world/ground", "/world/home", &format!("{v}/body/hull")] {
+    for p in [
+        "/",
+        "/world/ground",
+        "/world/home",
+        &format!("{v}/body/hull"),
+    ] {
         assert!(statics.contains(&p), "{p} static in {statics:?}");
     }
     // 25 s at 50 samples per second, both ends
@@ -163,7 +168,10 @@ fn a_fly_recording_holds_the_csvs_flight_at_the_chosen_rate() {
         // the body's rotation, xyzw in float32
         let (w, x, y, z) = (row[idx[3]], row[idx[4]], row[idx[5]], row[idx[6]]);
         for (k, want) in [x, y, z, w].iter().enumerate() {
-            assert!((f(b, 4 + k) - want).abs() <= 1e-6, "body rotation at {ns} ns");
+            assert!(
+                (f(b, 4 + k) - want).abs() <= 1e-6,
+                "body rotation at {ns} ns"
+            );
         }
     }
     assert_eq!(common_times, 1251, "every sample at a CSV row (100 rows/s)");
@@ -199,7 +207,12 @@ fn view_turns_an_old_csv_into_a_recording() {
     let dir = scratch("old");
     let rrd = dir.join("old.rrd");
     let log = common::path("tests/data/view/first_release_sphere.csv");
-    let out = sixdof(&["view", log.to_str().unwrap(), "--rrd", rrd.to_str().unwrap()]);
+    let out = sixdof(&[
+        "view",
+        log.to_str().unwrap(),
+        "--rrd",
+        rrd.to_str().unwrap(),
+    ]);
     let err = ok(&out);
     assert!(err.contains("no param_changes"), "{err}");
     assert!(err.contains("plain box"), "{err}");
@@ -258,7 +271,10 @@ fn view_records_a_csv_with_missing_optional_columns_and_says_what_it_lacks() {
     let r = read_back(&python, &rrd);
     let e = r["entities"].as_object().unwrap();
     assert!(e.contains_key("/vehicle/quadx/body/rotors"), "{e:?}");
-    assert!(!e.contains_key("/vehicle/quadx/wind"), "no wind drawn: {e:?}");
+    assert!(
+        !e.contains_key("/vehicle/quadx/wind"),
+        "no wind drawn: {e:?}"
+    );
     assert!(!e.contains_key("/vehicle/quadx/series/angles"));
 }
 
@@ -269,7 +285,12 @@ fn view_refuses_a_csv_without_the_pose_or_with_garbage() {
     let dir = scratch("bad");
     let no_q = dir.join("no_q.csv");
     std::fs::write(&no_q, "t_s,north_m,east_m,down_m,q0,q1\n0,0,0,0,1,0\n").unwrap();
-    let out = sixdof(&["view", no_q.to_str().unwrap(), "--rrd", dir.join("a.rrd").to_str().unwrap()]);
+    let out = sixdof(&[
+        "view",
+        no_q.to_str().unwrap(),
+        "--rrd",
+        dir.join("a.rrd").to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("no_q.csv:1:1: q2, q3"), "{err}");
@@ -280,10 +301,18 @@ fn view_refuses_a_csv_without_the_pose_or_with_garbage() {
         "t_s,north_m,east_m,down_m,q0,q1,q2,q3\n0,0,0,0,1,0,0,0\n0.1,0,x7,0,1,0,0,0\n",
     )
     .unwrap();
-    let out = sixdof(&["view", garbage.to_str().unwrap(), "--rrd", dir.join("b.rrd").to_str().unwrap()]);
+    let out = sixdof(&[
+        "view",
+        garbage.to_str().unwrap(),
+        "--rrd",
+        dir.join("b.rrd").to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("garbage.csv:3:7: east_m: `x7` is not a number"), "{err}");
+    assert!(
+        err.contains("garbage.csv:3:7: east_m: `x7` is not a number"),
+        "{err}"
+    );
 }
 
 /// A viewer address where a socket is bound but nobody answers (a listener that never

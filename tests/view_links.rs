@@ -74,7 +74,9 @@ fn events(r: &Value) -> Vec<String> {
 /// from the start (201), the connection and its end as events.
 #[test]
 fn a_px4_tcp_session_is_recorded_at_the_chosen_rate() {
-    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else { return };
+    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else {
+        return;
+    };
     let rrd = scratch("tcp").join("px4.rrd");
     let plant = link::spawn_observed(px4_plant::config(100), recording(&rrd)).expect("plant");
     let mut px4 = FakePx4::connect(plant.endpoints.px4_local);
@@ -83,17 +85,33 @@ fn a_px4_tcp_session_is_recorded_at_the_chosen_rate() {
     std::thread::sleep(Duration::from_millis(200));
     plant.stop().expect("stops");
     let r = read_back(&python, &rrd);
-    assert_eq!(r["entities"]["/vehicle/quadx/body"], expected(1000, 5), "{}", r["entities"]);
+    assert_eq!(
+        r["entities"]["/vehicle/quadx/body"],
+        expected(1000, 5),
+        "{}",
+        r["entities"]
+    );
     let e = events(&r);
-    assert!(e.contains(&"autopilot connected (session 1)".to_string()), "{e:?}");
-    assert!(e.contains(&"autopilot disconnected (session 1)".to_string()), "{e:?}");
-    assert_eq!(r["recordings"], 1, "the reset after the end opens no empty recording");
+    assert!(
+        e.contains(&"autopilot connected (session 1)".to_string()),
+        "{e:?}"
+    );
+    assert!(
+        e.contains(&"autopilot disconnected (session 1)".to_string()),
+        "{e:?}"
+    );
+    assert_eq!(
+        r["recordings"], 1,
+        "the reset after the end opens no empty recording"
+    );
 }
 
 /// PX4 over UDP: 500 lockstep replies after the freewheel, all recorded at 50 per second.
 #[test]
 fn a_px4_udp_session_is_recorded() {
-    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else { return };
+    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else {
+        return;
+    };
     let rrd = scratch("udp").join("px4.rrd");
     let instance = 101;
     let px4 = UdpSocket::bind(("127.0.0.1", 14560 + instance)).expect("PX4's UDP port");
@@ -103,7 +121,8 @@ fn a_px4_udp_session_is_recorded() {
         ..px4_plant::config(instance)
     };
     let plant = link::spawn_observed(cfg, recording(&rrd)).expect("plant");
-    let (mut enc, mut counters, mut buf) = (Encoder::new(1, 1), CodecCounters::default(), [0u8; 2048]);
+    let (mut enc, mut counters, mut buf) =
+        (Encoder::new(1, 1), CodecCounters::default(), [0u8; 2048]);
     let mut last = 0;
     let mut peer = None;
     for i in 0..504 {
@@ -132,7 +151,9 @@ fn a_px4_udp_session_is_recorded() {
 /// sample per 8 frames; the session's start an event.
 #[test]
 fn an_ardupilot_session_is_recorded_at_the_chosen_rate() {
-    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else { return };
+    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else {
+        return;
+    };
     let rrd = scratch("ap").join("ap.rrd");
     let instance = 102;
     let cfg = RunConfig {
@@ -153,7 +174,12 @@ fn an_ardupilot_session_is_recorded_at_the_chosen_rate() {
     let stats = plant.stop().expect("stops");
     let r = read_back(&python, &rrd);
     let rows = r["entities"]["/vehicle/quadx/body"].as_u64().unwrap();
-    assert_eq!(rows, expected(stats.total_steps, 8), "{} steps", stats.total_steps);
+    assert_eq!(
+        rows,
+        expected(stats.total_steps, 8),
+        "{} steps",
+        stats.total_steps
+    );
     assert!(stats.total_steps >= 799);
     assert!(events(&r).contains(&"autopilot connected (session 1)".to_string()));
 }
@@ -162,7 +188,9 @@ fn an_ardupilot_session_is_recorded_at_the_chosen_rate() {
 /// recording has 50 samples per simulated second of it.
 #[test]
 fn a_free_run_without_an_autopilot_is_recorded() {
-    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else { return };
+    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else {
+        return;
+    };
     let rrd = scratch("free").join("free.rrd");
     let gcs = UdpSocket::bind("127.0.0.1:0").unwrap();
     let cfg = RunConfig {
@@ -176,5 +204,10 @@ fn a_free_run_without_an_autopilot_is_recorded() {
     assert!(stats.free_run_steps > 250, "{} steps", stats.free_run_steps);
     let r = read_back(&python, &rrd);
     let rows = r["entities"]["/vehicle/quadx/body"].as_u64().unwrap();
-    assert_eq!(rows, expected(stats.total_steps, 5), "{} steps", stats.total_steps);
+    assert_eq!(
+        rows,
+        expected(stats.total_steps, 5),
+        "{} steps",
+        stats.total_steps
+    );
 }

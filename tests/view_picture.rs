@@ -29,7 +29,9 @@ fn skip(why: &str) {
 
 #[test]
 fn the_viewer_draws_the_vehicle_in_its_3d_view() {
-    let Some(python) = python_with("rerun", "Rerun SDK (rerun-sdk)") else { return };
+    let Some(python) = python_with("rerun", "Rerun SDK (rerun-sdk)") else {
+        return;
+    };
     if Command::new("xvfb-run").arg("--help").output().is_err() {
         return skip("no xvfb-run (apt-get install xvfb mesa-vulkan-drivers)");
     }
@@ -39,7 +41,9 @@ fn the_viewer_draws_the_vehicle_in_its_3d_view() {
     let out = Command::new(env!("CARGO_BIN_EXE_sixdof"))
         .args([
             "fly",
-            common::path("tests/scenarios/view_tiltrotor_faults.toml").to_str().unwrap(),
+            common::path("tests/scenarios/view_tiltrotor_faults.toml")
+                .to_str()
+                .unwrap(),
             "--out",
             dir.join("f.csv").to_str().unwrap(),
             "--rrd",
@@ -47,7 +51,11 @@ fn the_viewer_draws_the_vehicle_in_its_3d_view() {
         ])
         .output()
         .expect("sixdof fly");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let png = match std::env::var_os("SIXDOF_SCREENSHOT_TO") {
         Some(p) => std::path::PathBuf::from(p),
         None => dir.join("shot.png"),
@@ -65,12 +73,19 @@ fn the_viewer_draws_the_vehicle_in_its_3d_view() {
             String::from_utf8_lossy(&shot.stderr).trim()
         ));
     }
-    assert!(shot.status.success(), "{}", String::from_utf8_lossy(&shot.stderr));
+    assert!(
+        shot.status.success(),
+        "{}",
+        String::from_utf8_lossy(&shot.stderr)
+    );
     let s: Value = serde_json::from_slice(&shot.stdout).expect("JSON");
     eprintln!("screenshot {}: {s}", png.display());
     assert!(s["width"].as_u64().unwrap() >= 1200, "{s}");
     // a blank view is one colour (or a handful of anti-aliased grid lines)
     assert!(s["distinct_colours"].as_u64().unwrap() > 40, "{s}");
     assert!(s["background_share"].as_f64().unwrap() < 0.9, "{s}");
-    assert!(s["vehicle_pixels"].as_u64().unwrap() > 2000, "the vehicle is drawn: {s}");
+    assert!(
+        s["vehicle_pixels"].as_u64().unwrap() > 2000,
+        "the vehicle is drawn: {s}"
+    );
 }

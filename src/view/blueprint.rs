@@ -13,6 +13,8 @@
 //! May use: the rest of [`crate::view`] (the entity paths); nothing else of the crate.
 
 use super::paths::Paths;
+use rerun::datatypes::{Bool, Float32, TimeInt, TimeRange, TimeRangeBoundary};
+use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg, RecordingId};
 use rerun::external::re_sdk_types::blueprint::archetypes::{
     ContainerBlueprint, EyeControls3D, PanelBlueprint, TimePanelBlueprint, ViewBlueprint,
     ViewContents, ViewportBlueprint, VisibleTimeRanges,
@@ -21,8 +23,6 @@ use rerun::external::re_sdk_types::blueprint::components::{
     ActiveTab, AutoLayout, AutoViews, ColumnShare, ContainerKind, IncludedContent, PanelState,
     PlayState, RootContainer, RowShare, VisibleTimeRange,
 };
-use rerun::datatypes::{Bool, Float32, TimeInt, TimeRange, TimeRangeBoundary};
-use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg, RecordingId};
 use rerun::{RecordingStream, RecordingStreamBuilder, RecordingStreamResult};
 
 /// The timeline of every sample and event.
@@ -172,7 +172,10 @@ pub fn send(rec: &RecordingStream, paths: &Paths, eye: &Eye) -> RecordingStreamR
         },
     });
     bp.log(
-        ViewContents::blueprint_base_visualizer_path_for_entity(id(1), &paths.trajectory.as_str().into()),
+        ViewContents::blueprint_base_visualizer_path_for_entity(
+            id(1),
+            &paths.trajectory.as_str().into(),
+        ),
         &VisibleTimeRanges::new([from_start]),
     )?;
     // the vehicle in its own axes: the camera rides with it, the surfaces, the tilting
@@ -185,23 +188,73 @@ pub fn send(rec: &RecordingStream, paths: &Paths, eye: &Eye) -> RecordingStreamR
         &paths.body,
         &["$origin/**".into()],
     )?;
-    let events = log_view(&bp, 2, "TextLog", "events", &paths.events, &["$origin".into()])?;
-    let views = log_container(&bp, 9, (ContainerKind::Horizontal, "3-D"), &[scene, body], &[3.0, 2.0])?;
-    let left = log_container(&bp, 3, (ContainerKind::Vertical, "vehicle"), &[views, events], &[4.0, 1.0])?;
+    let events = log_view(
+        &bp,
+        2,
+        "TextLog",
+        "events",
+        &paths.events,
+        &["$origin".into()],
+    )?;
+    let views = log_container(
+        &bp,
+        9,
+        (ContainerKind::Horizontal, "3-D"),
+        &[scene, body],
+        &[3.0, 2.0],
+    )?;
+    let left = log_container(
+        &bp,
+        3,
+        (ContainerKind::Vertical, "vehicle"),
+        &[views, events],
+        &[4.0, 1.0],
+    )?;
 
     let mut series = Vec::new();
     for (k, (title, leaf)) in SERIES.iter().enumerate() {
         let origin = format!("{v}/series/{leaf}");
-        series.push(log_view(&bp, 10 + k as u128, "TimeSeries", title, &origin, &["$origin/**".into()])?);
+        series.push(log_view(
+            &bp,
+            10 + k as u128,
+            "TimeSeries",
+            title,
+            &origin,
+            &["$origin/**".into()],
+        )?);
     }
     let (top, bottom) = series.split_at(5);
     let upper = log_container(&bp, 4, (ContainerKind::Vertical, "flight"), top, &[1.0; 5])?;
-    let lower = log_container(&bp, 5, (ContainerKind::Vertical, "effectors and wind"), bottom, &[1.0; 4])?;
-    let right = log_container(&bp, 6, (ContainerKind::Tabs, "series"), &[upper, lower], &[])?;
-    log_container(&bp, 7, (ContainerKind::Horizontal, "sixdof"), &[left, right], &[3.0, 2.0])?;
+    let lower = log_container(
+        &bp,
+        5,
+        (ContainerKind::Vertical, "effectors and wind"),
+        bottom,
+        &[1.0; 4],
+    )?;
+    let right = log_container(
+        &bp,
+        6,
+        (ContainerKind::Tabs, "series"),
+        &[upper, lower],
+        &[],
+    )?;
+    log_container(
+        &bp,
+        7,
+        (ContainerKind::Horizontal, "sixdof"),
+        &[left, right],
+        &[3.0, 2.0],
+    )?;
     // the 3-D view as wide as it can be: the entity tree and selection folded away
-    bp.log("blueprint_panel", &PanelBlueprint::new().with_state(PanelState::Collapsed))?;
-    bp.log("selection_panel", &PanelBlueprint::new().with_state(PanelState::Collapsed))?;
+    bp.log(
+        "blueprint_panel",
+        &PanelBlueprint::new().with_state(PanelState::Collapsed),
+    )?;
+    bp.log(
+        "selection_panel",
+        &PanelBlueprint::new().with_state(PanelState::Collapsed),
+    )?;
     // the time controls without the stream tree; following the latest data (a live flight
     // as it comes, a file at its end)
     bp.log(

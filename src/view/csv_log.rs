@@ -19,9 +19,9 @@ use super::sessions::{Sessions, Targets};
 use super::{Converted, ViewConfig};
 use crate::airframe::{self, Vehicle};
 use crate::config::ConfigError;
+use crate::sim::Sample;
 use crate::sim::output::effector_columns;
 use crate::sim::probe::MAX_EFFECTORS;
-use crate::sim::Sample;
 use std::path::Path;
 
 const REQUIRED: &[&str] = &["t_s", "north_m", "east_m", "down_m", "q0", "q1", "q2", "q3"];
@@ -33,7 +33,10 @@ const OPTIONAL: &[(&[&str], &str)] = &[
     (&["phi_rad", "theta_rad", "psi_rad"], "the attitude series"),
     (&["alpha_rad", "beta_rad"], "the alpha and beta series"),
     (&["tas_mps"], "the airspeed series"),
-    (&["wind_north_mps", "wind_east_mps", "wind_down_mps"], "the wind arrow and series"),
+    (
+        &["wind_north_mps", "wind_east_mps", "wind_down_mps"],
+        "the wind arrow and series",
+    ),
     (&["param_changes"], "the parameter-change events"),
 ];
 
@@ -136,14 +139,22 @@ pub fn convert(
         ));
     }
     let mut out = Converted::default();
-    let alt = header.at("alt_ellipsoid_m").or_else(|| header.at("alt_msl_m"));
+    let alt = header
+        .at("alt_ellipsoid_m")
+        .or_else(|| header.at("alt_msl_m"));
     if alt.is_none() {
-        out.missing.push("no alt_ellipsoid_m (or alt_msl_m): no altitude series".into());
+        out.missing
+            .push("no alt_ellipsoid_m (or alt_msl_m): no altitude series".into());
     }
     for (cols, what) in OPTIONAL {
-        let absent: Vec<&str> = cols.iter().copied().filter(|c| header.at(c).is_none()).collect();
+        let absent: Vec<&str> = cols
+            .iter()
+            .copied()
+            .filter(|c| header.at(c).is_none())
+            .collect();
         if !absent.is_empty() {
-            out.missing.push(format!("no {}: no {what}", absent.join(", ")));
+            out.missing
+                .push(format!("no {}: no {what}", absent.join(", ")));
         }
     }
     let vehicle = vehicle_of(&header, airframe)?;
@@ -162,12 +173,20 @@ pub fn convert(
             Scene::plain(stem.as_deref().unwrap_or("vehicle"))
         }
     };
-    out.missing.push("a log has no thrust, GPS fix, barometer or mean wind: not drawn".into());
+    out.missing
+        .push("a log has no thrust, GPS fix, barometer or mean wind: not drawn".into());
     // the vehicle's effectors, by the log's columns
     let (surfaces, propulsors): (Vec<Option<usize>>, Vec<Option<usize>>) = match &vehicle {
         Some((_, v)) => (
-            v.actuators.surfaces().iter().map(|s| header.at(&format!("{}_rad", s.name))).collect(),
-            v.propulsors.iter().map(|p| header.at(&format!("{}_cmd", p.name))).collect(),
+            v.actuators
+                .surfaces()
+                .iter()
+                .map(|s| header.at(&format!("{}_rad", s.name)))
+                .collect(),
+            v.propulsors
+                .iter()
+                .map(|p| header.at(&format!("{}_cmd", p.name)))
+                .collect(),
         ),
         None => (Vec::new(), Vec::new()),
     };
@@ -184,7 +203,11 @@ pub fn convert(
         tas: col("tas_mps"),
         qbar: col("qbar_pa"),
         alt,
-        wind: [col("wind_north_mps"), col("wind_east_mps"), col("wind_down_mps")],
+        wind: [
+            col("wind_north_mps"),
+            col("wind_east_mps"),
+            col("wind_down_mps"),
+        ],
         force: [
             col("specific_force_x_mps2"),
             col("specific_force_y_mps2"),
@@ -214,8 +237,17 @@ pub fn convert(
                 return Ok(f64::NAN);
             }
             text.parse::<f64>().map_err(|_| {
-                let column = 1 + (0..i).map(|k| record.get(k).map_or(0, str::len) + 1).sum::<usize>();
-                error(&file, line, column, &header.names[i], format!("`{text}` is not a number"))
+                let column = 1
+                    + (0..i)
+                        .map(|k| record.get(k).map_or(0, str::len) + 1)
+                        .sum::<usize>();
+                error(
+                    &file,
+                    line,
+                    column,
+                    &header.names[i],
+                    format!("`{text}` is not a number"),
+                )
             })
         };
         let mut s = Sample::default();

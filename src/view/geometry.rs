@@ -59,7 +59,8 @@ impl SurfaceShape {
     /// Centre and rotation (axis, angle) of the plate at deflection `delta_rad`.
     pub fn pose(&self, delta_rad: f64) -> (Vec3, Vec3, f64) {
         let n = self.hinge_axis_b;
-        let rot = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(n), delta_rad);
+        let rot =
+            nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(n), delta_rad);
         let centre = self.hinge_b + rot * Vec3::new(-0.5 * self.chord_m, 0.0, 0.0);
         (centre, n, delta_rad)
     }
@@ -200,7 +201,13 @@ impl Geometry {
                 let (carrier_c, x, centre_y, length, axis) = match r {
                     Role::OuterWing => (c, 0.0, y * 0.375 * b, 0.2 * b, Vec3::y()),
                     Role::InnerWing => (c, 0.0, y * 0.17 * b, 0.16 * b, Vec3::y()),
-                    Role::Tail => (tail_c, tail_x, side(&s.name) * 0.09 * b, 0.36 * b, Vec3::y()),
+                    Role::Tail => (
+                        tail_c,
+                        tail_x,
+                        side(&s.name) * 0.09 * b,
+                        0.36 * b,
+                        Vec3::y(),
+                    ),
                     Role::Fin => (tail_c, tail_x, 0.0, 0.16 * b, Vec3::z()),
                     Role::None => continue,
                 };

@@ -227,7 +227,11 @@ mod tests {
         );
         let url = "rerun+http://localhost:9876/proxy";
         assert_eq!(viewer_url(url).unwrap(), url);
-        assert!(viewer_url("scenario.toml").unwrap_err().contains("HOST:PORT"));
+        assert!(
+            viewer_url("scenario.toml")
+                .unwrap_err()
+                .contains("HOST:PORT")
+        );
     }
 
     #[test]

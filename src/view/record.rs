@@ -143,8 +143,12 @@ impl Recording {
         rec.log_static(
             p.on_body("hull"),
             &Boxes3D::from_centers_and_half_sizes(
-                g.hull.iter().map(|h| f32s([h.center_b.x, h.center_b.y, h.center_b.z])),
-                g.hull.iter().map(|h| f32s([h.half_size.x, h.half_size.y, h.half_size.z])),
+                g.hull
+                    .iter()
+                    .map(|h| f32s([h.center_b.x, h.center_b.y, h.center_b.z])),
+                g.hull
+                    .iter()
+                    .map(|h| f32s([h.half_size.x, h.half_size.y, h.half_size.z])),
             )
             .with_colors([colour(HULL)])
             .with_fill_mode(FillMode::Solid),
@@ -155,22 +159,46 @@ impl Recording {
             rec.log_static(
                 p.on_body("arms"),
                 &LineStrips3D::new(v.propulsors.iter().map(|q| {
-                    [[0.0f32; 3], f32s([q.position_b.x, q.position_b.y, q.position_b.z])]
+                    [
+                        [0.0f32; 3],
+                        f32s([q.position_b.x, q.position_b.y, q.position_b.z]),
+                    ]
                 }))
                 .with_colors([colour(HULL)]),
             )?;
         }
-        let names = |path: String, names: Vec<String>| rec.log_static(path, &SeriesLines::new().with_names(names));
+        let names = |path: String, names: Vec<String>| {
+            rec.log_static(path, &SeriesLines::new().with_names(names))
+        };
         let deg = |n: &[&str]| n.iter().map(|s| format!("{s} (deg)")).collect::<Vec<_>>();
         names(p.series("attitude"), deg(&["phi", "theta", "psi"]))?;
-        names(p.series("rates"), vec!["p (deg/s)".into(), "q (deg/s)".into(), "r (deg/s)".into()])?;
+        names(
+            p.series("rates"),
+            vec!["p (deg/s)".into(), "q (deg/s)".into(), "r (deg/s)".into()],
+        )?;
         names(p.series("angles"), deg(&["alpha", "beta"]))?;
-        names(p.series("position"), vec!["north (m)".into(), "east (m)".into(), "down (m)".into()])?;
-        names(p.series("quaternion"), ["q0", "q1", "q2", "q3"].map(String::from).to_vec())?;
-        let surfaces = self.scene.surface_names.iter().map(|s| format!("{s} (deg)")).collect();
+        names(
+            p.series("position"),
+            vec!["north (m)".into(), "east (m)".into(), "down (m)".into()],
+        )?;
+        names(
+            p.series("quaternion"),
+            ["q0", "q1", "q2", "q3"].map(String::from).to_vec(),
+        )?;
+        let surfaces = self
+            .scene
+            .surface_names
+            .iter()
+            .map(|s| format!("{s} (deg)"))
+            .collect();
         names(p.series("surfaces"), surfaces)?;
         names(p.series("motors"), self.scene.propulsor_names.clone())?;
-        let thrust = self.scene.propulsor_names.iter().map(|s| format!("{s} (N)")).collect();
+        let thrust = self
+            .scene
+            .propulsor_names
+            .iter()
+            .map(|s| format!("{s} (N)"))
+            .collect();
         names(p.series("thrust"), thrust)?;
         Ok(())
     }
@@ -204,7 +232,8 @@ impl Recording {
             if let Some(last) = self.last_ned {
                 rec.log(
                     p.trajectory.as_str(),
-                    &LineStrips3D::new([[f32s(last), f32s(s.ned_m)]]).with_colors([colour(TRAJECTORY)]),
+                    &LineStrips3D::new([[f32s(last), f32s(s.ned_m)]])
+                        .with_colors([colour(TRAJECTORY)]),
                 )?;
             }
             self.last_ned = Some(s.ned_m);
@@ -244,7 +273,10 @@ impl Recording {
             rec.log(p.series("rates"), &Scalars::new(deg(&s.omega_b_rps)))?;
         }
         if finite(&[s.alpha_rad, s.beta_rad]) {
-            rec.log(p.series("angles"), &Scalars::new(deg(&[s.alpha_rad, s.beta_rad])))?;
+            rec.log(
+                p.series("angles"),
+                &Scalars::new(deg(&[s.alpha_rad, s.beta_rad])),
+            )?;
         }
         if finite(&s.wind_ned_mps) {
             let [n, e, d] = s.wind_ned_mps;
@@ -287,10 +319,16 @@ impl Recording {
                 p.series("surfaces"),
                 &Scalars::new(deflections.iter().map(|d| d.to_degrees())),
             )?;
-            let shapes: Vec<_> = g.surfaces.iter().filter(|sh| sh.index < e.surfaces).collect();
+            let shapes: Vec<_> = g
+                .surfaces
+                .iter()
+                .filter(|sh| sh.index < e.surfaces)
+                .collect();
             if !shapes.is_empty() {
-                let poses: Vec<(Vec3, Vec3, f64)> =
-                    shapes.iter().map(|sh| sh.pose(deflections[sh.index])).collect();
+                let poses: Vec<(Vec3, Vec3, f64)> = shapes
+                    .iter()
+                    .map(|sh| sh.pose(deflections[sh.index]))
+                    .collect();
                 rec.log(
                     p.on_body("surfaces"),
                     &Boxes3D::from_centers_and_half_sizes(
@@ -316,7 +354,10 @@ impl Recording {
             return Ok(());
         }
         if finite(&e.command[..n]) {
-            rec.log(p.series("motors"), &Scalars::new(e.command[..n].iter().copied()))?;
+            rec.log(
+                p.series("motors"),
+                &Scalars::new(e.command[..n].iter().copied()),
+            )?;
         }
         let posed = (0..n).all(|i| finite(&e.position_b_m[i]) && finite(&e.axis_b[i]));
         if posed {
@@ -339,13 +380,20 @@ impl Recording {
             )?;
         }
         if posed && finite(&e.thrust_n[..n]) {
-            rec.log(p.series("thrust"), &Scalars::new(e.thrust_n[..n].iter().copied()))?;
+            rec.log(
+                p.series("thrust"),
+                &Scalars::new(e.thrust_n[..n].iter().copied()),
+            )?;
             let k = g.thrust_scale_m_per_n;
             rec.log(
                 p.on_body("thrust"),
                 &Arrows3D::from_vectors((0..n).map(|i| {
                     let [x, y, z] = e.axis_b[i];
-                    f32s([x * e.thrust_n[i] * k, y * e.thrust_n[i] * k, z * e.thrust_n[i] * k])
+                    f32s([
+                        x * e.thrust_n[i] * k,
+                        y * e.thrust_n[i] * k,
+                        z * e.thrust_n[i] * k,
+                    ])
                 }))
                 .with_origins((0..n).map(|i| f32s(e.position_b_m[i])))
                 .with_colors([colour(THRUST)]),

@@ -74,7 +74,10 @@ impl Sink for Queue {
             let _ = t.join();
         }
         if self.dropped > 0 {
-            eprintln!("view: {} samples and events dropped (queue full)", self.dropped);
+            eprintln!(
+                "view: {} samples and events dropped (queue full)",
+                self.dropped
+            );
             self.dropped = 0;
         }
     }
@@ -301,7 +304,11 @@ impl LogSink for Watched {
             self.queued.fetch_add(1, Ordering::Relaxed);
             if tx.try_send(msg).is_err() {
                 self.queued.fetch_sub(1, Ordering::Relaxed);
-                say_once(&self.said, &self.url, "the viewer takes no data (no viewer answered, or it cannot keep up)");
+                say_once(
+                    &self.said,
+                    &self.url,
+                    "the viewer takes no data (no viewer answered, or it cannot keep up)",
+                );
             }
         }
     }
@@ -328,7 +335,11 @@ impl LogSink for Watched {
 impl Drop for Watched {
     fn drop(&mut self) {
         if self.state.load(Ordering::Relaxed) == CHECKING {
-            say_once(&self.said, &self.url, "no viewer answered before the flight ended");
+            say_once(
+                &self.said,
+                &self.url,
+                "no viewer answered before the flight ended",
+            );
         }
         if let Ok(mut tx) = self.tx.lock() {
             *tx = None;
@@ -428,10 +439,7 @@ impl Sessions {
                 self.sample(&s0);
             }
         }
-        if !self.stepped
-            && s.steps == 0
-            && self.current.as_ref().is_some_and(|r| r.samples() > 0)
-        {
+        if !self.stepped && s.steps == 0 && self.current.as_ref().is_some_and(|r| r.samples() > 0) {
             return; // the start again (a reset before any step): recorded already
         }
         self.stepped |= s.steps > 0;

@@ -170,10 +170,21 @@ impl World {
             altitude_m: at.alt_m,
         };
         let fx = &self.aux_fx;
-        for (i, (p, s)) in self.vehicle.propulsors.iter().zip(&fx.propulsors).enumerate() {
+        for (i, (p, s)) in self
+            .vehicle
+            .propulsors
+            .iter()
+            .zip(&fx.propulsors)
+            .enumerate()
+        {
             let (position_b, axis_b) = p.pose(&fx.surface_rad);
             let thrust_n = p.wrench_tilted(s, &input, &fx.surface_rad).thrust_n;
-            each(i, position_b, axis_b, thrust_n * self.faults.propulsor_factor(i));
+            each(
+                i,
+                position_b,
+                axis_b,
+                thrust_n * self.faults.propulsor_factor(i),
+            );
         }
     }
 
