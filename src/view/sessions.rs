@@ -19,7 +19,9 @@ use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-/// What the plant hands the view's thread.
+/// What the plant hands the view's thread. A sample is copied into the queue's slots,
+/// allocated once with the queue: boxing it would allocate at every sample.
+#[allow(clippy::large_enum_variant)]
 enum Msg {
     Sample(Sample),
     Event(f64, Event),
@@ -347,6 +349,13 @@ impl Drop for Watched {
     }
 }
 
+/// The next session's start and events, held until its first step.
+#[derive(Default)]
+struct Pending {
+    start: Option<Sample>,
+    events: Vec<(f64, Event)>,
+}
+
 /// A recording per autopilot session (module documentation of [`super`]).
 pub(super) struct Sessions {
     scene: Scene,
@@ -357,7 +366,7 @@ pub(super) struct Sessions {
     stepped: bool,
     /// After a reset of a stepped recording: the next session's start and events, held
     /// until its first step opens its recording.
-    pending: Option<(Option<Sample>, Vec<(f64, Event)>)>,
+    pending: Option<Pending>,
     said: Arc<AtomicBool>,
     failed: bool,
 }
@@ -425,12 +434,12 @@ impl Sessions {
     }
 
     pub(super) fn sample(&mut self, s: &Sample) {
-        if let Some((start, _)) = &mut self.pending {
+        if let Some(pending) = &mut self.pending {
             if s.steps == 0 {
-                *start = Some(*s);
+                pending.start = Some(*s);
                 return;
             }
-            let (start, events) = self.pending.take().unwrap_or_default();
+            let Pending { start, events } = self.pending.take().unwrap_or_default();
             self.open_next();
             for (t, e) in events {
                 self.event(t, &e);
@@ -451,13 +460,13 @@ impl Sessions {
     }
 
     pub(super) fn event(&mut self, t_s: f64, e: &Event) {
-        if let Some((_, events)) = &mut self.pending {
-            events.push((t_s, *e));
+        if let Some(pending) = &mut self.pending {
+            pending.events.push((t_s, *e));
             return;
         }
         if *e == Event::Reset {
             if self.stepped {
-                self.pending = Some((None, Vec::new()));
+                self.pending = Some(Pending::default());
             }
             return;
         }
