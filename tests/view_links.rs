@@ -2,8 +2,7 @@
 //! autopilot (a ground station's free-run): the plant in-process with a recording, driven
 //! by the stand-ins the link tests use, the file read back with Rerun's Python SDK
 //! (tools/rrd_check.py). Each shows the samples at the chosen rate and the autopilot's
-//! sessions as events. Instances 100..103 (ports 4660, 14661, 10022, GCS 14550+...: none
-//! another test uses).
+//! sessions as events. Each plant on an instance of the tests' range (tests/common/ports.rs).
 //!
 //! Python: `SIXDOF_PYTHON` with tools/requirements.txt; without the Rerun SDK, `SKIP:`
 //! (a failure under `CI`).
@@ -78,7 +77,11 @@ fn a_px4_tcp_session_is_recorded_at_the_chosen_rate() {
         return;
     };
     let rrd = scratch("tcp").join("px4.rrd");
-    let plant = link::spawn_observed(px4_plant::config(100), recording(&rrd)).expect("plant");
+    let plant = link::spawn_observed(
+        px4_plant::config(common::ports::instance()),
+        recording(&rrd),
+    )
+    .expect("plant");
     let mut px4 = FakePx4::connect(plant.endpoints.px4_local);
     px4_plant::fly(&mut px4, 1000, hover_command() as f32);
     drop(px4);
@@ -113,7 +116,7 @@ fn a_px4_udp_session_is_recorded() {
         return;
     };
     let rrd = scratch("udp").join("px4.rrd");
-    let instance = 101;
+    let instance = common::ports::instance();
     let px4 = UdpSocket::bind(("127.0.0.1", 14560 + instance)).expect("PX4's UDP port");
     px4.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
     let cfg = RunConfig {
@@ -155,7 +158,7 @@ fn an_ardupilot_session_is_recorded_at_the_chosen_rate() {
         return;
     };
     let rrd = scratch("ap").join("ap.rrd");
-    let instance = 102;
+    let instance = common::ports::instance();
     let cfg = RunConfig {
         link: LinkKind::ArduPilotJson,
         ..px4_plant::config(instance)
@@ -196,7 +199,7 @@ fn a_free_run_without_an_autopilot_is_recorded() {
     let cfg = RunConfig {
         gcs: Some(gcs.local_addr().unwrap()),
         speed: Speed::Factor(1.0),
-        ..px4_plant::config(103)
+        ..px4_plant::config(common::ports::instance())
     };
     let plant = link::spawn_observed(cfg, recording(&rrd)).expect("plant");
     std::thread::sleep(Duration::from_millis(1500));
@@ -210,4 +213,177 @@ fn a_free_run_without_an_autopilot_is_recorded() {
         "{} steps",
         stats.total_steps
     );
+}
+
+/// `sixdof run --speed 5 --view ADDR --rrd FILE` of PX4 over TCP, flown by the stand-in:
+/// `before` lockstep steps, then `between` (the viewer goes away, say: it must not make
+/// the stand-in wait, or the plant's lockstep times out), then `after` steps; then SIGINT.
+/// At 5 times real time the view keeps up (250 samples a second of wall time; at `max`,
+/// thousands, and the queue drops, as it should). Returns the plant's stderr, the
+/// recording read back and the flight's wall time.
+fn run_with_viewer_at(
+    python: &str,
+    addr: &str,
+    name: &str,
+    (before, after): (usize, usize),
+    between: impl FnOnce(),
+) -> (String, Value, Duration) {
+    use common::KillOnDrop;
+    use common::child_io::{lines_of, wait_for_line};
+    let rrd = scratch(name).join("px4.rrd");
+    let instance = common::ports::instance();
+    let child = Command::new(env!("CARGO_BIN_EXE_sixdof"))
+        .args(["run", "--instance", &instance.to_string(), "--speed", "5"])
+        .args(["--quiet", "--view", addr, "--rrd", rrd.to_str().unwrap()])
+        .env("NO_COLOR", "1")
+        .env("RUST_LOG", "info")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("sixdof run");
+    let mut plant = KillOnDrop {
+        child,
+        name: "sixdof run",
+    };
+    let err = lines_of(plant.child.stderr.take().unwrap());
+    let mut seen = String::new();
+    let listening = wait_for_line(
+        &err,
+        "listening for the autopilot",
+        Duration::from_secs(60),
+        &mut seen,
+    );
+    assert!(listening, "the plant did not start: {seen}");
+    let to = std::net::SocketAddr::from(([127, 0, 0, 1], 4560 + instance));
+    let mut px4 = FakePx4::connect(to);
+    let motors = hover_command() as f32;
+    let t0 = std::time::Instant::now();
+    px4_plant::fly(&mut px4, before, motors);
+    between();
+    px4_plant::fly(&mut px4, after, motors);
+    let wall = t0.elapsed();
+    drop(px4);
+    std::thread::sleep(Duration::from_millis(300));
+    let ok = Command::new("kill")
+        .args(["-INT", &plant.child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(ok.success());
+    let status = plant.wait_for(Duration::from_secs(60)).expect("it stops");
+    let text: String = seen + &err.iter().map(|l| l + "\n").collect::<String>();
+    assert!(status.success(), "{text}");
+    let last = (2..10)
+        .map(|n| sixdof::sim::output::numbered(&rrd, n))
+        .take_while(|p| p.exists())
+        .last()
+        .unwrap_or(rrd);
+    (text, read_back(python, &last), wall)
+}
+
+/// The plant's steps and lockstep timeouts, from its last line (`plant stopped ...`).
+fn plant_figures(stderr: &str) -> (u64, u64) {
+    let last = stderr
+        .lines()
+        .rfind(|l| l.contains("plant stopped"))
+        .unwrap_or_else(|| panic!("no `plant stopped`: {stderr}"));
+    let figure = |key: &str| -> u64 {
+        let at = last.find(key).unwrap_or_else(|| panic!("{key} in {last}")) + key.len();
+        let digits: String = last[at..]
+            .chars()
+            .take_while(char::is_ascii_digit)
+            .collect();
+        digits.parse().unwrap()
+    };
+    (figure(" steps="), figure(" lockstep_timeouts="))
+}
+
+/// The view's notices of `stderr` about the viewer at `addr`.
+fn viewer_notices<'a>(stderr: &'a str, addr: &str) -> Vec<&'a str> {
+    stderr
+        .lines()
+        .filter(|l| l.starts_with("view:") && l.contains(addr))
+        .collect()
+}
+
+/// A viewer address where a socket listens but never answers: the lockstep flight of
+/// PX4 runs through (2000 steps at 5x, every HIL_SENSOR answered, no lockstep timeout), the
+/// recording file is whole, and stderr says once that no viewer answered.
+#[test]
+fn a_viewer_that_never_answers_stalls_no_lockstep() {
+    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else {
+        return;
+    };
+    let deaf = std::net::TcpListener::bind("127.0.0.1:0").expect("a port");
+    let addr = deaf.local_addr().unwrap().to_string();
+    let (err, r, wall) = run_with_viewer_at(&python, &addr, "deaf", (1000, 1000), || {});
+    eprintln!("2000 steps (8 s) at 5x in {wall:?}");
+    let (steps, timeouts) = plant_figures(&err);
+    assert!(steps > 2000 && timeouts == 0, "{err}");
+    assert_eq!(
+        r["entities"]["/vehicle/quadx/body"],
+        expected(steps, 5),
+        "{err}"
+    );
+    let said = viewer_notices(&err, &addr);
+    assert_eq!(said.len(), 1, "said once: {err}");
+    assert!(said[0].contains("no viewer answered"), "{err}");
+    drop(deaf);
+}
+
+/// A running viewer (Rerun's own gRPC server, headless: `rerun --serve-grpc`) killed in
+/// the middle of a PX4 lockstep flight: the flight runs through as above, the file is
+/// whole, and stderr says once that the viewer went away.
+#[test]
+fn a_viewer_that_goes_away_mid_flight_stalls_no_lockstep() {
+    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else {
+        return;
+    };
+    // the wheel's binary itself: `python -m rerun` runs it as a child, which killing the
+    // Python would leave running
+    let bin = Command::new(&python)
+        .args([
+            "-c",
+            "import os, rerun_cli; print(os.path.dirname(rerun_cli.__file__))",
+        ])
+        .output()
+        .expect("the rerun-sdk wheel's directory");
+    let bin = Path::new(String::from_utf8_lossy(&bin.stdout).trim()).join("rerun");
+    let port = common::ports::free_tcp_port();
+    let server = Command::new(&bin)
+        .args(["--serve-grpc", "--bind", "127.0.0.1"])
+        .args(["--port", &port.to_string()])
+        .env("RERUN_ANALYTICS", "false")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("rerun --serve-grpc");
+    let mut server = common::KillOnDrop {
+        child: server,
+        name: "rerun --serve-grpc",
+    };
+    let lines = common::child_io::lines_of(server.child.stderr.take().unwrap());
+    let mut seen = String::new();
+    let listening = common::child_io::wait_for_line(
+        &lines,
+        "Listening for gRPC",
+        Duration::from_secs(60),
+        &mut seen,
+    );
+    assert!(listening, "the viewer's server did not start: {seen}");
+    let addr = format!("127.0.0.1:{port}");
+    // the view's thread reaches the viewer at once: 1000 steps are 0.8 s of wall time
+    let (err, r, wall) = run_with_viewer_at(&python, &addr, "gone", (1000, 1500), || {
+        let _ = server.child.kill();
+        let _ = server.child.wait();
+    });
+    eprintln!("2500 steps (10 s) at 5x in {wall:?}");
+    let (steps, timeouts) = plant_figures(&err);
+    assert!(steps > 2500 && timeouts == 0, "{err}");
+    assert_eq!(
+        r["entities"]["/vehicle/quadx/body"],
+        expected(steps, 5),
+        "{err}"
+    );
+    let said = viewer_notices(&err, &addr);
+    assert_eq!(said.len(), 1, "said once: {err}");
+    assert!(said[0].contains("the viewer went away"), "{err}");
 }

@@ -8,10 +8,11 @@ pixel statistics of its 3-D view as JSON:
      "background_share": 0.71,          # pixels of the region's most common colour
      "vehicle_pixels": 5120}            # pixels of the vehicle's colours (surfaces, rotors, thrust)
 
-The viewer is the `rerun` of the rerun-sdk wheel (`python -m rerun`), rendered with Mesa's
-Vulkan software driver (`xvfb-run`, Debian's xvfb and mesa-vulkan-drivers):
+The viewer is the `rerun` binary of the rerun-sdk wheel (what `python -m rerun` runs),
+rendered with Mesa's Vulkan software driver (`xvfb-run`, Debian's xvfb and
+mesa-vulkan-drivers):
 
-    xvfb-run -a -s "-screen 0 1280x800x24" python -m rerun FILE.rrd --renderer vulkan \\
+    xvfb-run -a -s "-screen 0 1280x800x24" rerun FILE.rrd --new --renderer vulkan \\
         --window-size 1200x760 --screenshot-to shot.png
 
 Rerun 0.36.3 exits 102 after writing the screenshot ("Failed to take store hub"): the PNG is
@@ -24,6 +25,7 @@ import argparse
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 
@@ -38,6 +40,14 @@ def vehicle_colour(r, g, b):
     blue = b > 150 and r < 150 and b - r > 60
     red = r > 150 and g < 110 and b < 110
     return orange or blue or red
+
+
+def viewer():
+    """The viewer binary of the rerun-sdk wheel (`python -m rerun` runs it as a child,
+    which a kill of the Python would leave running)."""
+    import rerun_cli
+
+    return os.path.join(os.path.dirname(rerun_cli.__file__), "rerun")
 
 
 def stats(png):
@@ -75,15 +85,18 @@ def main():
             sys.exit(3)
         if os.path.exists(args.out):
             os.remove(args.out)
-        cmd = ["xvfb-run", "-a", "-s", "-screen 0 1280x800x24", sys.executable, "-m", "rerun",
-               args.rrd, "--renderer", "vulkan", "--window-size", "1200x760",
-               "--screenshot-to", args.out]
+        cmd = ["xvfb-run", "-a", "-s", "-screen 0 1280x800x24", viewer(), args.rrd, "--new",
+               "--renderer", "vulkan", "--window-size", "1200x760", "--screenshot-to", args.out]
         env = dict(os.environ, RERUN_ANALYTICS="false")
+        # a session of its own, so that a timeout ends Xvfb and the viewer with xvfb-run
+        p = subprocess.Popen(cmd, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                             stderr=subprocess.DEVNULL, start_new_session=True)
         try:
-            subprocess.run(cmd, timeout=args.timeout, env=env, stdin=subprocess.DEVNULL,
-                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+            p.wait(timeout=args.timeout)
         except subprocess.TimeoutExpired:
             print(f"rrd_screenshot: the viewer did not finish in {args.timeout} s", file=sys.stderr)
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
         if not os.path.exists(args.out):
             print("rrd_screenshot: the viewer wrote no screenshot (no Vulkan driver? "
                   "apt-get install mesa-vulkan-drivers)", file=sys.stderr)

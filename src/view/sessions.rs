@@ -315,8 +315,14 @@ impl LogSink for Watched {
         }
     }
 
-    /// Waits for the queue to reach the viewer, at most `timeout` and never over 2 s.
+    /// Waits for the queue to reach a viewer that answered, at most `timeout` and never
+    /// over 2 s; returns at once while the viewer has not answered yet (Rerun flushes every
+    /// new set of sinks, on the view's thread: waiting there for a viewer that may never
+    /// answer would fill the plant's queue).
     fn flush_blocking(&self, timeout: Duration) -> Result<(), SinkFlushError> {
+        if self.state.load(Ordering::Relaxed) != ANSWERED {
+            return Ok(());
+        }
         let until = std::time::Instant::now() + timeout.min(Duration::from_secs(2));
         while self.state.load(Ordering::Relaxed) != DEAD
             && self.queued.load(Ordering::Relaxed) > 0
@@ -488,5 +494,32 @@ impl Sessions {
 
     pub(super) fn close(&mut self) {
         self.close_current();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The plant's end of the queue with a view's thread that never takes anything out:
+    /// `put` returns at once, the queue holds [`QUEUE`], the rest is dropped and counted.
+    #[test]
+    fn a_full_queue_drops_and_counts_instead_of_waiting() {
+        let (tx, rx) = sync_channel(QUEUE);
+        let mut q = Queue {
+            tx: Some(tx),
+            wait: false,
+            dropped: 0,
+            thread: None,
+        };
+        for i in 0..QUEUE + 10 {
+            q.sample(&Sample {
+                steps: i as u64,
+                ..Sample::default()
+            });
+        }
+        q.event(1.0, &Event::Reset);
+        assert_eq!(q.dropped, 11);
+        assert_eq!(rx.try_iter().count(), QUEUE);
     }
 }
