@@ -8,17 +8,15 @@
 
 mod common;
 
-use common::{KillOnDrop, python_with};
+use common::KillOnDrop;
+use common::rrd::{read_back, rerun_python};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sixdof-view-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
+    common::rrd::scratch("view", name)
 }
 
 fn sixdof(args: &[&str]) -> Output {
@@ -35,26 +33,21 @@ fn ok(out: &Output) -> String {
     err
 }
 
-/// What tools/rrd_check.py reads from a recording.
-fn read_back(python: &str, rrd: &Path) -> Value {
-    let out = Command::new(python)
-        .arg(common::path("tools/rrd_check.py"))
-        .arg(rrd)
-        .output()
-        .expect("run rrd_check.py");
-    assert!(
-        out.status.success(),
-        "rrd_check.py: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("JSON")
-}
-
-fn rerun_python() -> Option<String> {
-    python_with("rerun.experimental", "Rerun SDK (rerun-sdk)")
-}
-
 const SCENARIO: &str = "tests/scenarios/view_tiltrotor_faults.toml";
+
+/// `sixdof fly SCENARIO --out csv --rrd rrd` and `more`.
+fn fly(csv: &Path, rrd: &Path, more: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_sixdof"));
+    c.arg("fly")
+        .arg(common::path(SCENARIO))
+        .arg("--out")
+        .arg(csv)
+        .arg("--rrd")
+        .arg(rrd)
+        .args(more)
+        .env("NO_COLOR", "1");
+    c
+}
 
 /// The CSV of a flight as rows of numbers by column name.
 fn csv_table(path: &Path) -> common::Table {
@@ -72,16 +65,9 @@ fn a_fly_recording_holds_the_csvs_flight_at_the_chosen_rate() {
     let Some(python) = rerun_python() else { return };
     let dir = scratch("fly");
     let (csv, rrd) = (dir.join("f.csv"), dir.join("f.rrd"));
-    let out = sixdof(&[
-        "fly",
-        common::path(SCENARIO).to_str().unwrap(),
-        "--out",
-        csv.to_str().unwrap(),
-        "--rrd",
-        rrd.to_str().unwrap(),
-        "--view-rate",
-        "50",
-    ]);
+    let out = fly(&csv, &rrd, &["--view-rate", "50"])
+        .output()
+        .expect("sixdof fly");
     ok(&out);
     let r = read_back(&python, &rrd);
     assert_eq!(r["recordings"], 1);
@@ -283,32 +269,25 @@ fn view_records_a_csv_with_missing_optional_columns_and_says_what_it_lacks() {
 #[test]
 fn view_refuses_a_csv_without_the_pose_or_with_garbage() {
     let dir = scratch("bad");
-    let no_q = dir.join("no_q.csv");
-    std::fs::write(&no_q, "t_s,north_m,east_m,down_m,q0,q1\n0,0,0,0,1,0\n").unwrap();
-    let out = sixdof(&[
-        "view",
-        no_q.to_str().unwrap(),
-        "--rrd",
-        dir.join("a.rrd").to_str().unwrap(),
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let refused = |name: &str, text: &str| -> String {
+        let csv = dir.join(name);
+        std::fs::write(&csv, text).unwrap();
+        let rrd = csv.with_extension("rrd");
+        let out = sixdof(&[
+            "view",
+            csv.to_str().unwrap(),
+            "--rrd",
+            rrd.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(2));
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let err = refused("no_q.csv", "t_s,north_m,east_m,down_m,q0,q1\n0,0,0,0,1,0\n");
     assert!(err.contains("no_q.csv:1:1: q2, q3"), "{err}");
-
-    let garbage = dir.join("garbage.csv");
-    std::fs::write(
-        &garbage,
+    let err = refused(
+        "garbage.csv",
         "t_s,north_m,east_m,down_m,q0,q1,q2,q3\n0,0,0,0,1,0,0,0\n0.1,0,x7,0,1,0,0,0\n",
-    )
-    .unwrap();
-    let out = sixdof(&[
-        "view",
-        garbage.to_str().unwrap(),
-        "--rrd",
-        dir.join("b.rrd").to_str().unwrap(),
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    );
     assert!(
         err.contains("garbage.csv:3:7: east_m: `x7` is not a number"),
         "{err}"
@@ -325,18 +304,7 @@ fn a_viewer_that_never_answers_stalls_nothing() {
     let deaf = std::net::TcpListener::bind("127.0.0.1:0").expect("a port");
     let addr = deaf.local_addr().unwrap().to_string();
     let (csv, rrd) = (dir.join("f.csv"), dir.join("f.rrd"));
-    let child = Command::new(env!("CARGO_BIN_EXE_sixdof"))
-        .args([
-            "fly",
-            common::path(SCENARIO).to_str().unwrap(),
-            "--out",
-            csv.to_str().unwrap(),
-            "--rrd",
-            rrd.to_str().unwrap(),
-            "--view",
-            &addr,
-        ])
-        .env("NO_COLOR", "1")
+    let child = fly(&csv, &rrd, &["--view", &addr])
         .stderr(Stdio::piped())
         .spawn()
         .expect("sixdof");

@@ -12,7 +12,7 @@ mod common;
 
 use common::px4::{FakePx4, actuators};
 use common::px4_plant::{self, hover_command};
-use common::python_with;
+use common::rrd::{read_back, rerun_python};
 use serde_json::Value;
 use sixdof::link::ardupilot::ServoPacket;
 use sixdof::link::codec::{self, CodecCounters, Encoder};
@@ -24,10 +24,7 @@ use std::process::Command;
 use std::time::Duration;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sixdof-view-link-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
+    common::rrd::scratch("view-link", name)
 }
 
 fn recording(rrd: &Path) -> sixdof::sim::Observer {
@@ -38,20 +35,6 @@ fn recording(rrd: &Path) -> sixdof::sim::Observer {
         wait: false,
     })
     .expect("a recording")
-}
-
-fn read_back(python: &str, rrd: &Path) -> Value {
-    let out = Command::new(python)
-        .arg(common::path("tools/rrd_check.py"))
-        .arg(rrd)
-        .output()
-        .expect("run rrd_check.py");
-    assert!(
-        out.status.success(),
-        "rrd_check.py: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("JSON")
 }
 
 /// Samples of a session of `steps` steps at one per `every`: the start, each stride, and
@@ -73,9 +56,7 @@ fn events(r: &Value) -> Vec<String> {
 /// from the start (201), the connection and its end as events.
 #[test]
 fn a_px4_tcp_session_is_recorded_at_the_chosen_rate() {
-    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else {
-        return;
-    };
+    let Some(python) = rerun_python() else { return };
     let rrd = scratch("tcp").join("px4.rrd");
     let plant = link::spawn_observed(
         px4_plant::config(common::ports::instance()),
@@ -112,9 +93,7 @@ fn a_px4_tcp_session_is_recorded_at_the_chosen_rate() {
 /// PX4 over UDP: 500 lockstep replies after the freewheel, all recorded at 50 per second.
 #[test]
 fn a_px4_udp_session_is_recorded() {
-    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else {
-        return;
-    };
+    let Some(python) = rerun_python() else { return };
     let rrd = scratch("udp").join("px4.rrd");
     let instance = common::ports::instance();
     let px4 = UdpSocket::bind(("127.0.0.1", 14560 + instance)).expect("PX4's UDP port");
@@ -154,9 +133,7 @@ fn a_px4_udp_session_is_recorded() {
 /// sample per 8 frames; the session's start an event.
 #[test]
 fn an_ardupilot_session_is_recorded_at_the_chosen_rate() {
-    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else {
-        return;
-    };
+    let Some(python) = rerun_python() else { return };
     let rrd = scratch("ap").join("ap.rrd");
     let instance = common::ports::instance();
     let cfg = RunConfig {
@@ -191,9 +168,7 @@ fn an_ardupilot_session_is_recorded_at_the_chosen_rate() {
 /// recording has 50 samples per simulated second of it.
 #[test]
 fn a_free_run_without_an_autopilot_is_recorded() {
-    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else {
-        return;
-    };
+    let Some(python) = rerun_python() else { return };
     let rrd = scratch("free").join("free.rrd");
     let gcs = UdpSocket::bind("127.0.0.1:0").unwrap();
     let cfg = RunConfig {
@@ -279,8 +254,11 @@ fn run_with_viewer_at(
     (text, read_back(python, &last), wall)
 }
 
-/// The plant's steps and lockstep timeouts, from its last line (`plant stopped ...`).
-fn plant_figures(stderr: &str) -> (u64, u64) {
+/// What a flight that the viewer at `addr` did not stall shows: more than `steps` steps
+/// (the freewheel's first among them) and no lockstep timeout, from the plant's last line
+/// (`plant stopped ...`); every one of them sampled in the recording `r`; and one notice on
+/// stderr about that viewer, saying `notice`.
+fn flown_through(stderr: &str, r: &Value, addr: &str, steps: u64, notice: &str) {
     let last = stderr
         .lines()
         .rfind(|l| l.contains("plant stopped"))
@@ -293,15 +271,19 @@ fn plant_figures(stderr: &str) -> (u64, u64) {
             .collect();
         digits.parse().unwrap()
     };
-    (figure(" steps="), figure(" lockstep_timeouts="))
-}
-
-/// The view's notices of `stderr` about the viewer at `addr`.
-fn viewer_notices<'a>(stderr: &'a str, addr: &str) -> Vec<&'a str> {
-    stderr
+    let (flown, timeouts) = (figure(" steps="), figure(" lockstep_timeouts="));
+    assert!(flown > steps && timeouts == 0, "{stderr}");
+    assert_eq!(
+        r["entities"]["/vehicle/quadx/body"],
+        expected(flown, 5),
+        "{stderr}"
+    );
+    let said: Vec<&str> = stderr
         .lines()
         .filter(|l| l.starts_with("view:") && l.contains(addr))
-        .collect()
+        .collect();
+    assert_eq!(said.len(), 1, "said once: {stderr}");
+    assert!(said[0].contains(notice), "{stderr}");
 }
 
 /// A viewer address where a socket listens but never answers: the lockstep flight of
@@ -309,23 +291,12 @@ fn viewer_notices<'a>(stderr: &'a str, addr: &str) -> Vec<&'a str> {
 /// recording file is whole, and stderr says once that no viewer answered.
 #[test]
 fn a_viewer_that_never_answers_stalls_no_lockstep() {
-    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else {
-        return;
-    };
+    let Some(python) = rerun_python() else { return };
     let deaf = std::net::TcpListener::bind("127.0.0.1:0").expect("a port");
     let addr = deaf.local_addr().unwrap().to_string();
     let (err, r, wall) = run_with_viewer_at(&python, &addr, "deaf", (1000, 1000), || {});
     eprintln!("2000 steps (8 s) at 5x in {wall:?}");
-    let (steps, timeouts) = plant_figures(&err);
-    assert!(steps > 2000 && timeouts == 0, "{err}");
-    assert_eq!(
-        r["entities"]["/vehicle/quadx/body"],
-        expected(steps, 5),
-        "{err}"
-    );
-    let said = viewer_notices(&err, &addr);
-    assert_eq!(said.len(), 1, "said once: {err}");
-    assert!(said[0].contains("no viewer answered"), "{err}");
+    flown_through(&err, &r, &addr, 2000, "no viewer answered");
     drop(deaf);
 }
 
@@ -334,9 +305,7 @@ fn a_viewer_that_never_answers_stalls_no_lockstep() {
 /// whole, and stderr says once that the viewer went away.
 #[test]
 fn a_viewer_that_goes_away_mid_flight_stalls_no_lockstep() {
-    let Some(python) = python_with("rerun.experimental", "Rerun SDK") else {
-        return;
-    };
+    let Some(python) = rerun_python() else { return };
     // the wheel's binary itself: `python -m rerun` runs it as a child, which killing the
     // Python would leave running
     let bin = Command::new(&python)
@@ -376,14 +345,5 @@ fn a_viewer_that_goes_away_mid_flight_stalls_no_lockstep() {
         let _ = server.child.wait();
     });
     eprintln!("2500 steps (10 s) at 5x in {wall:?}");
-    let (steps, timeouts) = plant_figures(&err);
-    assert!(steps > 2500 && timeouts == 0, "{err}");
-    assert_eq!(
-        r["entities"]["/vehicle/quadx/body"],
-        expected(steps, 5),
-        "{err}"
-    );
-    let said = viewer_notices(&err, &addr);
-    assert_eq!(said.len(), 1, "said once: {err}");
-    assert!(said[0].contains("the viewer went away"), "{err}");
+    flown_through(&err, &r, &addr, 2500, "the viewer went away");
 }

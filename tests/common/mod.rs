@@ -2,7 +2,8 @@
 //! propulsor snippets, the Python of the tools' tests ([`python`]). The submodules: `ports`
 //! the ports and plant instances of every test that opens a socket, `px4` the fake PX4 the
 //! link tests play, `px4_plant`
-//! the plant as tests/link_px4_*.rs run it, and the fixtures of tests/ground_*.rs,
+//! the plant as tests/link_px4_*.rs run it, `rrd` the viewer tests' reading of a recording,
+//! and the fixtures of tests/ground_*.rs,
 //! tests/propulsion_*.rs and tests/sensors_*.rs (`ground_fixtures`, `propulsion_fixtures`,
 //! `sensor_fixtures`).
 #![allow(dead_code)]
@@ -13,6 +14,7 @@ pub mod ports;
 pub mod propulsion_fixtures;
 pub mod px4;
 pub mod px4_plant;
+pub mod rrd;
 pub mod sensor_fixtures;
 
 use sixdof::propulsion::{Propulsor, PropulsorConfig, build_propulsors};
