@@ -8,7 +8,8 @@
 //! | [`units`] | the only place where non-SI units (deg, ft, hPa, gauss, MAVLink integers) appear |
 //! | [`earth`] | WGS-84 geodesy, gravity, Earth rotation; flat or ellipsoidal |
 //! | [`atmosphere`] | US Standard Atmosphere 1976, wind, shear, Dryden turbulence, gusts |
-//! | [`aero`] | stability-derivative aerodynamics |
+//! | [`expr`] | expressions over named signals compiled to flat programs; gridded tables |
+//! | [`aero`] | aerodynamics: stability derivatives, or coefficients as functions |
 //! | [`channels`] | the 16 normalised output channels, their roles and ranges, the sanitiser |
 //! | [`mass`] | mass, CG and inertia, validated |
 //! | [`dynamics`] | rigid-body state, equations of motion, integrators |
@@ -19,6 +20,7 @@
 //! | [`config`] | TOML loading with errors that name file, line, column and key |
 //! | [`sim`] | the world (owner of time and the step), scenarios, CSV output |
 //! | [`batch`] | campaigns: many headless runs with dispersed values, on all cores, sharded |
+//! | [`import`] | model importers: AIAA S-119 (DAVE-ML) files to airframe files, their check cases run |
 //! | [`link`] | the PX4 SITL (`simulator_mavlink`) and ground-station links over MAVLink: `sixdof run` |
 //! | [`view`] | the viewer: a live 3-D view and replayable recordings with Rerun (`--view`, `--rrd`, `sixdof view`) |
 //!
@@ -45,8 +47,10 @@ pub mod channels;
 pub mod config;
 pub mod dynamics;
 pub mod earth;
+pub mod expr;
 pub mod frames;
 pub mod ground;
+pub mod import;
 pub mod launcher;
 pub mod link;
 pub mod mass;

@@ -1,7 +1,8 @@
 //! `sixdof`: the command-line front end.
 //!
-//! May use: the library's [`sixdof::airframe`], [`sixdof::config`], [`sixdof::sim`],
-//! [`sixdof::batch`], [`sixdof::link`] and [`sixdof::view`].
+//! May use: the library's [`sixdof::airframe`], [`sixdof::config`], [`sixdof::earth`],
+//! [`sixdof::sim`], [`sixdof::batch`], [`sixdof::import`], [`sixdof::link`] and
+//! [`sixdof::view`].
 //!
 //! Exit codes: 0 success, 1 I/O or runtime failure (a file that cannot be read or written, a
 //! socket, a trim that did not converge), 2 bad input (a configuration file or an argument),
@@ -121,8 +122,38 @@ enum Command {
         #[arg(long)]
         csv: Option<PathBuf>,
     },
+    /// Import a published model as an airframe file: `sixdof import daveml FILE.dml ...
+    /// --out airframes/NAME.toml` (its check cases run first).
+    Import {
+        #[command(subcommand)]
+        format: ImportFormat,
+    },
     /// Be the plant a PX4 or ArduPilot SITL connects to (the default command).
     Run(RunArgs),
+}
+
+#[derive(Subcommand)]
+enum ImportFormat {
+    /// AIAA S-119 (DAVE-ML 2.0): the aerodynamic and mass-properties models of one vehicle.
+    Daveml {
+        /// The model files (.dml).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// The airframe file to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// The airframe's name (default: the output file's stem).
+        #[arg(long)]
+        name: Option<String>,
+        /// An input of a static model (the mass properties' CG position), NAME=VALUE.
+        #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_param,
+              allow_negative_numbers = true)]
+        set: Vec<(String, f64)>,
+        /// Where the files come from and their licence (the airframe's `source`; default:
+        /// the files' names, titles and versions).
+        #[arg(long)]
+        source: Option<String>,
+    },
 }
 
 /// The flight condition of `trim` and `linearize`.
@@ -142,11 +173,23 @@ struct Condition {
     /// Turn rate, deg/s (right positive).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     turn_rate: f64,
+    /// Gravity of the flat Earth: `normal` (WGS-84 normal gravity at PX4's home latitude
+    /// and the altitude, as an accelerometer there reads it) or `constant` (g0 =
+    /// 9.80665 m/s^2 everywhere, as Stengel's FLIGHT has it).
+    #[arg(long, value_enum, default_value_t = Gravity::Normal)]
+    gravity: Gravity,
     /// A simulation parameter in force for the trim, as a world file's `[params]` sets it
     /// (repeatable): `--param SIM_ENGINE_FAIL=1` trims with propulsor 0 failed.
     #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_param,
           allow_negative_numbers = true)]
     params: Vec<(String, f64)>,
+}
+
+/// `--gravity` of trim and linearize.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Gravity {
+    Normal,
+    Constant,
 }
 
 /// `NAME=VALUE` with a finite value (the name is checked against the registry later).
@@ -323,6 +366,31 @@ fn main() -> ExitCode {
             json,
             write_scenario,
         }) => trim(&condition, json, write_scenario.as_deref()),
+        Some(Command::Import {
+            format:
+                ImportFormat::Daveml {
+                    files,
+                    out,
+                    name,
+                    set,
+                    source,
+                },
+        }) => {
+            let name = name.unwrap_or_else(|| {
+                out.file_stem()
+                    .map_or("imported".into(), |s| s.to_string_lossy().into_owned())
+            });
+            match sixdof::import::import_daveml(&files, &out, &name, &set, source.as_deref()) {
+                Ok(report) => match emit(&report) {
+                    Ok(()) => ExitCode::SUCCESS,
+                    Err(code) => code,
+                },
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(if e.line == 0 { 1 } else { 2 })
+                }
+            }
+        }
         Some(Command::Linearize {
             condition,
             json,
@@ -683,7 +751,12 @@ fn solve_trim(
         );
         return Err(ExitCode::from(2));
     }
-    let mut world = trim::world_for(&c.airframe, altitude).map_err(|e| config_error(&e))?;
+    let gravity = match c.gravity {
+        Gravity::Normal => sixdof::earth::FlatGravity::Normal,
+        Gravity::Constant => sixdof::earth::FlatGravity::Constant,
+    };
+    let mut world = trim::world_with_gravity(&c.airframe, altitude, trim::PX4_HOME.2, gravity)
+        .map_err(|e| config_error(&e))?;
     for (name, value) in &c.params {
         world
             .set_param_by_name(name, *value, sim::params::Source::CommandLine)

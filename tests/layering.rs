@@ -21,6 +21,7 @@ const PHYSICS: &[&str] = &[
     "config",
     "dynamics",
     "earth",
+    "expr",
     "frames",
     "ground",
     "launcher",
@@ -39,8 +40,11 @@ const LINK: &str = "link";
 const BATCH: &str = "batch";
 /// The viewer, a front end fed by the simulation's probe: on top beside the others.
 const VIEW: &str = "view";
+/// Model importers (front ends that read published models and write airframe files): on
+/// top beside the links.
+const IMPORT: &str = "import";
 /// The modules on top of the simulation.
-const TOP: &[&str] = &[LINK, BATCH, VIEW];
+const TOP: &[&str] = &[LINK, BATCH, VIEW, IMPORT];
 
 /// The sentence every opening module doc carries.
 const MAY_USE: &str = "May use:";
