@@ -250,13 +250,19 @@ fn a_failing_check_case_fails_the_import() {
 /// and the pitch rate in deg/s.
 fn units_model() -> String {
     let input = |name: &str, id: &str, units: &str| {
-        format!("<variableDef name=\"{name}\" varID=\"{id}\" units=\"{units}\"><isInput/></variableDef>\n")
+        format!(
+            "<variableDef name=\"{name}\" varID=\"{id}\" units=\"{units}\"><isInput/></variableDef>\n"
+        )
     };
     let output = |name: &str, id: &str, of: &str| {
-        format!("<variableDef name=\"{name}\" varID=\"{id}\" units=\"nd\"><calculation><math><ci>{of}</ci></math></calculation><isOutput/></variableDef>\n")
+        format!(
+            "<variableDef name=\"{name}\" varID=\"{id}\" units=\"nd\"><calculation><math><ci>{of}</ci></math></calculation><isOutput/></variableDef>\n"
+        )
     };
     let constant = |name: &str, id: &str, units: &str, v: f64| {
-        format!("<variableDef name=\"{name}\" varID=\"{id}\" units=\"{units}\" initialValue=\"{v}\"/>\n")
+        format!(
+            "<variableDef name=\"{name}\" varID=\"{id}\" units=\"{units}\" initialValue=\"{v}\"/>\n"
+        )
     };
     [
         "<?xml version=\"1.0\"?>\n<DAVEfunc xmlns=\"http://daveml.org/2010/DAVEML\">\n<fileHeader name=\"units\"/>\n".to_string(),
@@ -338,7 +344,11 @@ fn inputs_in_other_units_are_converted_from_si_at_the_import() {
     let (ft, lbf) = (0.3048, 0.45359237 * 9.80665);
     for (what, got, expected) in [
         ("altitude, ft", out.force_b.x / qs, h / ft),
-        ("dynamic pressure, lbf/ft^2", out.force_b.y / qs, qbar / (lbf / (ft * ft))),
+        (
+            "dynamic pressure, lbf/ft^2",
+            out.force_b.y / qs,
+            qbar / (lbf / (ft * ft)),
+        ),
         ("true airspeed, m/s", out.force_b.z / qs, vt),
         ("angle of attack, rad", out.croll, alpha),
         ("pitch rate, deg/s", out.cm, q.to_degrees()),
