@@ -286,7 +286,7 @@ impl RunArgs {
             log: self.log.clone(),
             bind: self.bind,
             lockstep_timeout: std::time::Duration::from_millis(self.lockstep_timeout_ms),
-            serial: self.serial,
+            serial: self.serial.clone(),
             baud: self.baud,
             status_line: !self.quiet,
             ..sixdof::link::RunConfig::default()
