@@ -258,7 +258,7 @@ fn run_with_viewer_at(
 /// (the freewheel's first among them) and no lockstep timeout, from the plant's last line
 /// (`plant stopped ...`); every one of them sampled in the recording `r`; and one notice on
 /// stderr about that viewer, saying `notice`.
-fn flown_through(stderr: &str, r: &Value, addr: &str, steps: u64, notice: &str) {
+fn flown_through(stderr: &str, r: &Value, addr: &str, steps: u64, notices: &[&str]) {
     let last = stderr
         .lines()
         .rfind(|l| l.contains("plant stopped"))
@@ -283,7 +283,7 @@ fn flown_through(stderr: &str, r: &Value, addr: &str, steps: u64, notice: &str) 
         .filter(|l| l.starts_with("view:") && l.contains(addr))
         .collect();
     assert_eq!(said.len(), 1, "said once: {stderr}");
-    assert!(said[0].contains(notice), "{stderr}");
+    assert!(notices.iter().any(|n| said[0].contains(n)), "{stderr}");
 }
 
 /// A viewer address where a socket listens but never answers: the lockstep flight of
@@ -296,7 +296,7 @@ fn a_viewer_that_never_answers_stalls_no_lockstep() {
     let addr = deaf.local_addr().unwrap().to_string();
     let (err, r, wall) = run_with_viewer_at(&python, &addr, "deaf", (1000, 1000), || {});
     eprintln!("2000 steps (8 s) at 5x in {wall:?}");
-    flown_through(&err, &r, &addr, 2000, "no viewer answered");
+    flown_through(&err, &r, &addr, 2000, &["no viewer answered"]);
     drop(deaf);
 }
 
@@ -345,5 +345,13 @@ fn a_viewer_that_goes_away_mid_flight_stalls_no_lockstep() {
         let _ = server.child.wait();
     });
     eprintln!("2500 steps (10 s) at 5x in {wall:?}");
-    flown_through(&err, &r, &addr, 2500, "the viewer went away");
+    // which of the two the plant notices first depends on the scheduler: Rerun's client
+    // marking its connection lost, or the view's queue filling while the client retries
+    flown_through(
+        &err,
+        &r,
+        &addr,
+        2500,
+        &["the viewer went away", "the viewer takes no data"],
+    );
 }
