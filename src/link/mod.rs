@@ -132,6 +132,7 @@
 //! in the calling thread until Ctrl-C (the CLI); both take the same path (bind, host,
 //! serve).
 
+pub mod address;
 pub mod ardupilot;
 pub mod codec;
 pub mod gcs;
@@ -145,6 +146,7 @@ pub mod serial;
 pub mod signing;
 pub mod transport;
 
+pub use address::{parse_gcs, parse_home};
 pub use ardupilot::{ArduPilotLink, ArduPilotStats};
 pub use host::{Host, HostConfig, Hosted, LinkStats};
 pub use plant::{ControlCounters, Plant, Speed};
@@ -156,7 +158,7 @@ pub use transport::Endpoints;
 use crate::config::{self, ConfigError, ValidationError};
 use crate::sim::scenario::{EnvironmentConfig, InitialCondition};
 use crate::sim::{Observer, Param, Scenario, Source, World, WorldBuilder, WorldFile};
-use std::net::{IpAddr, Ipv4Addr, SocketAddr, ToSocketAddrs};
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -224,79 +226,6 @@ impl Default for RunConfig {
             log_rate_hz: 50.0,
         }
     }
-}
-
-/// Parse `LAT,LON,ALT_M`.
-pub fn parse_home(s: &str) -> Result<(f64, f64, f64), String> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|x| x.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| format!("expected LAT,LON,ALT_M (three numbers), got `{s}`: {e}"))?;
-    match v[..] {
-        [lat, lon, alt] if lat.is_finite() && lon.is_finite() && alt.is_finite() => {
-            if !(-90.0..=90.0).contains(&lat) || !(-180.0..=360.0).contains(&lon) {
-                return Err(format!(
-                    "latitude must be in -90..90 and longitude in -180..360, got `{s}`"
-                ));
-            }
-            Ok((lat, lon, alt))
-        }
-        _ => Err(format!(
-            "expected LAT,LON,ALT_M (three finite numbers), got `{s}`"
-        )),
-    }
-}
-
-/// The `--gcs` forms, for messages.
-const GCS_FORMS: &str = "udp:HOST:PORT or HOST:PORT (e.g. udp:127.0.0.1:14550)";
-
-/// Parse `--gcs`: `udp:HOST:PORT` or `HOST:PORT`, the host an IP address (IPv6 in
-/// brackets) or a name. The link is MAVLink over UDP, as QGroundControl and MAVProxy listen
-/// by default; any other scheme (`tcp:`, MAVProxy's `udpin:`/`udpout:`, a URL) is refused
-/// with the forms that are supported, as is a port that is not 1..65535.
-pub fn parse_gcs(s: &str) -> Result<SocketAddr, String> {
-    let rest = s.strip_prefix("udp:").unwrap_or(s);
-    if rest.contains("//") {
-        return Err(format!("`{s}`: not a URL; give {GCS_FORMS}"));
-    }
-    let Some((host, port)) = rest.rsplit_once(':') else {
-        return Err(format!("`{s}`: expected {GCS_FORMS}"));
-    };
-    let scheme = host
-        .split_once(':')
-        .map(|(scheme, _)| scheme)
-        .filter(|scheme| !host.starts_with('[') && !scheme.is_empty());
-    if let Some(scheme) = scheme {
-        let why = if scheme == "tcp" {
-            "the ground-station link is UDP only (MAVLink over UDP, what QGroundControl and \
-             MAVProxy listen on)"
-                .to_string()
-        } else {
-            format!("`{scheme}:` is not a scheme of --gcs")
-        };
-        return Err(format!("`{s}`: {why}; give {GCS_FORMS}"));
-    }
-    let port: u16 = match port.parse() {
-        Ok(p) if p > 0 => p,
-        _ => {
-            return Err(format!(
-                "`{s}`: the port `{port}` is not 1..65535; give {GCS_FORMS}"
-            ));
-        }
-    };
-    if host.is_empty() {
-        return Err(format!("`{s}`: no host; give {GCS_FORMS}"));
-    }
-    let unbracketed = host.trim_start_matches('[').trim_end_matches(']');
-    if let Ok(ip) = unbracketed.parse::<IpAddr>() {
-        return Ok(SocketAddr::new(ip, port));
-    }
-    (host, port)
-        .to_socket_addrs()
-        .map_err(|e| format!("`{s}`: cannot resolve the host `{host}` ({e}); give {GCS_FORMS}"))?
-        .next()
-        .ok_or_else(|| format!("`{s}`: the host `{host}` has no address"))
 }
 
 /// Why a run could not start or stopped.
@@ -801,7 +730,10 @@ mod tests {
             "udp::14550",
         ] {
             let e = parse_gcs(bad).unwrap_err();
-            assert!(e.contains(GCS_FORMS) && e.contains(bad), "{bad}: {e}");
+            assert!(
+                e.contains(super::address::GCS_FORMS) && e.contains(bad),
+                "{bad}: {e}"
+            );
         }
         assert!(
             parse_gcs("tcp:127.0.0.1:14551")
